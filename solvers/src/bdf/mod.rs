@@ -1,0 +1,281 @@
+//! diffsol's adaptive variable-order BDF on an [`OdeSystem`] with its analytic sparse Jacobian.
+//!
+//! Outputs are produced by diffsol's dense interpolation between accepted steps, so requested
+//! output times never force extra steps; the end time is hit exactly (diffsol's stop time).
+
+mod checked_lu;
+mod equations;
+
+pub use checked_lu::CheckedSparseLu;
+
+use crate::{check_problem, Integrator, Observer, Outcome, Problem, Statistics, Status, StopInfo};
+use diffsol::error::OdeSolverError;
+use diffsol::{DiffsolError, OdeBuilder, OdeSolverMethod, OdeSolverStopReason};
+use equations::{to_slice, zeros, Equations, M};
+use std::ops::ControlFlow;
+use std::time::Instant;
+
+/// BDF settings. Every field has a documented default ([`BdfSettings::default`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BdfSettings {
+    /// Relative tolerance of the local error test (default 1e-6), in (0, 1).
+    pub rtol: f64,
+    /// Absolute tolerance, same for every unknown (default 1e-8), > 0.
+    pub atol: f64,
+    /// Step budget for the whole solve (default 10 000 000; diffsol's own default of 5000 is
+    /// far too small for t = 1e5).
+    pub max_steps: u64,
+    /// Initial step size; `None` lets diffsol estimate it (default).
+    pub h0: Option<f64>,
+    /// Proportional gain of diffsol's PI step-size controller (default 0: pure I control,
+    /// diffsol's default). 0.4 gives Gustafsson-style PI control.
+    pub pi_proportional: f64,
+    /// Integral gain of the step-size controller (default 0.5).
+    pub pi_integral: f64,
+    /// Newton iterations per attempt (default 10).
+    pub max_newton_iterations: usize,
+    /// Newton failures allowed within one step before giving up (default 20).
+    pub max_newton_failures: usize,
+    /// Newton convergence test scale (default 0.2).
+    pub newton_tolerance: f64,
+    /// Largest step growth factor (default 2).
+    pub max_growth: f64,
+    /// Steps between Newton matrix updates (default 20).
+    pub update_jacobian_after_steps: usize,
+    /// Steps between fresh Jacobian evaluations (default 50).
+    pub update_rhs_jacobian_after_steps: usize,
+}
+
+impl Default for BdfSettings {
+    fn default() -> Self {
+        BdfSettings {
+            rtol: 1e-6,
+            atol: 1e-8,
+            max_steps: 10_000_000,
+            h0: None,
+            pi_proportional: 0.0,
+            pi_integral: 0.5,
+            max_newton_iterations: 10,
+            max_newton_failures: 20,
+            newton_tolerance: 0.2,
+            max_growth: 2.0,
+            update_jacobian_after_steps: 20,
+            update_rhs_jacobian_after_steps: 50,
+        }
+    }
+}
+
+impl BdfSettings {
+    /// Check every field against its allowed range; the message names the field.
+    pub fn validate(&self) -> Result<(), String> {
+        let pos = |name: &str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(format!("{name} = {v}: must be a finite number > 0"))
+            }
+        };
+        if !(self.rtol > 0.0 && self.rtol < 1.0) {
+            return Err(format!("rtol = {}: must be in (0, 1)", self.rtol));
+        }
+        pos("atol", self.atol)?;
+        pos("newton_tolerance", self.newton_tolerance)?;
+        if let Some(h0) = self.h0 {
+            pos("h0", h0)?;
+        }
+        if !(self.max_growth > 1.0 && self.max_growth.is_finite()) {
+            return Err(format!("max_growth = {}: must be > 1", self.max_growth));
+        }
+        if !(self.pi_proportional.is_finite() && self.pi_proportional >= 0.0) {
+            return Err(format!(
+                "pi_proportional = {}: must be >= 0",
+                self.pi_proportional
+            ));
+        }
+        pos("pi_integral", self.pi_integral)?;
+        if self.max_steps == 0 || self.max_newton_iterations == 0 {
+            return Err("max_steps and max_newton_iterations must be >= 1".into());
+        }
+        Ok(())
+    }
+}
+
+/// The BDF integrator.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Bdf {
+    pub settings: BdfSettings,
+}
+
+impl Bdf {
+    pub fn new(settings: BdfSettings) -> Self {
+        Bdf { settings }
+    }
+}
+
+/// Map a diffsol error onto a documented status.
+fn status_from_error(e: &DiffsolError, info: StopInfo, limit: u64) -> Status {
+    match e {
+        DiffsolError::OdeSolverError(OdeSolverError::StepSizeTooSmall { .. }) => {
+            Status::StepSizeTooSmall(info)
+        }
+        DiffsolError::OdeSolverError(OdeSolverError::TooManyTimesteps { .. }) => {
+            Status::TooManySteps { info, limit }
+        }
+        DiffsolError::OdeSolverError(OdeSolverError::TooManyNonlinearSolverFailures { .. }) => {
+            Status::TooManyNewtonFailures(info)
+        }
+        DiffsolError::OdeSolverError(OdeSolverError::TooManyErrorTestFailures { .. }) => {
+            Status::TooManyErrorTestFailures(info)
+        }
+        other => Status::SolverError {
+            info,
+            reason: other.to_string(),
+        },
+    }
+}
+
+impl Integrator for Bdf {
+    fn name(&self) -> &'static str {
+        "bdf"
+    }
+
+    fn integrate(&self, problem: &Problem<'_>, observer: &mut dyn Observer) -> Outcome {
+        let start = Instant::now();
+        let s = &self.settings;
+        let bail = |status: Status| Outcome {
+            status,
+            stats: Statistics::default(),
+            t: problem.t0,
+            y: problem.y0.to_vec(),
+        };
+        if let Err(e) = check_problem(problem).and_then(|_| s.validate()) {
+            return bail(Status::InvalidProblem(e));
+        }
+        let eqn = match Equations::new(problem.system, problem.y0) {
+            Ok(e) => e,
+            Err(e) => return bail(Status::InvalidProblem(e)),
+        };
+        let mut builder = OdeBuilder::<M>::new()
+            .rtol(s.rtol)
+            .atol([s.atol])
+            .t0(problem.t0);
+        if let Some(h0) = s.h0 {
+            builder = builder.h0(h0);
+        }
+        let mut ode = match builder.build_from_eqn(eqn) {
+            Ok(p) => p,
+            Err(e) => return bail(Status::InvalidProblem(e.to_string())),
+        };
+        let o = &mut ode.ode_options;
+        o.max_number_timesteps = usize::try_from(s.max_steps).unwrap_or(usize::MAX);
+        o.max_nonlinear_solver_iterations = s.max_newton_iterations;
+        o.max_nonlinear_solver_failures = s.max_newton_failures;
+        o.nonlinear_solver_tolerance = s.newton_tolerance;
+        o.max_timestep_growth = Some(s.max_growth);
+        o.pi_control_proportional = s.pi_proportional;
+        o.pi_control_integral = s.pi_integral;
+        o.update_jacobian_after_steps = s.update_jacobian_after_steps;
+        o.update_rhs_jacobian_after_steps = s.update_rhs_jacobian_after_steps;
+
+        let mut solver = match ode.bdf::<CheckedSparseLu>() {
+            Ok(solver) => solver,
+            Err(e) => return bail(Status::InvalidProblem(e.to_string())),
+        };
+        let collect = |solver: &diffsol::Bdf<'_, Equations<'_>, CheckedSparseLu>,
+                       output_seconds: f64| {
+            let d = solver.get_statistics();
+            let eq = &solver.problem().eqn;
+            Statistics {
+                steps: d.number_of_steps as u64,
+                error_test_failures: d.number_of_error_test_failures as u64,
+                newton_iterations: d.number_of_nonlinear_solver_iterations as u64,
+                newton_failures: d.number_of_nonlinear_solver_fails as u64,
+                lu_factorisations: d.number_of_linear_solver_setups as u64,
+                jacobian_evaluations: eq.jac_calls.get(),
+                rhs_evaluations: eq.rhs_calls.get(),
+                wall_seconds: start.elapsed().as_secs_f64() - output_seconds,
+                output_seconds,
+            }
+        };
+        let info_of = |solver: &diffsol::Bdf<'_, Equations<'_>, CheckedSparseLu>| StopInfo {
+            t: solver.state().t,
+            h: solver.state().h,
+            order: solver.order(),
+        };
+        let finish = |solver: &diffsol::Bdf<'_, Equations<'_>, CheckedSparseLu>,
+                      status: Status,
+                      output_seconds: f64| Outcome {
+            status,
+            stats: collect(solver, output_seconds),
+            t: solver.state().t,
+            y: to_slice(solver.state().y).to_vec(),
+        };
+        if let Err(e) = solver.set_stop_time(problem.t_end) {
+            let info = info_of(&solver);
+            return finish(&solver, status_from_error(&e, info, s.max_steps), 0.0);
+        }
+        let n = problem.system.len();
+        let mut buf = zeros(n);
+        let mut next_out = 0;
+        let outputs = problem.output_times;
+        let mut output_seconds = 0.0;
+        loop {
+            let reason = match solver.step() {
+                Ok(r) => r,
+                Err(e) => {
+                    let info = info_of(&solver);
+                    return finish(
+                        &solver,
+                        status_from_error(&e, info, s.max_steps),
+                        output_seconds,
+                    );
+                }
+            };
+            let t = solver.state().t;
+            let y = to_slice(solver.state().y);
+            if y.iter().any(|v| !v.is_finite()) {
+                let info = info_of(&solver);
+                return finish(&solver, Status::NonFiniteState(info), output_seconds);
+            }
+            let done = matches!(reason, OdeSolverStopReason::TstopReached);
+            while next_out < outputs.len() && (outputs[next_out] <= t || done) {
+                let to = outputs[next_out];
+                let clock = Instant::now();
+                let state: &[f64] = if done && to >= t {
+                    to_slice(solver.state().y)
+                } else {
+                    if let Err(e) = solver.interpolate_inplace(to, &mut buf) {
+                        let info = info_of(&solver);
+                        let reason = format!("interpolation at t = {to}: {e}");
+                        return finish(
+                            &solver,
+                            Status::SolverError { info, reason },
+                            output_seconds,
+                        );
+                    }
+                    to_slice(&buf)
+                };
+                if let Err(reason) = observer.output(to, state) {
+                    let info = info_of(&solver);
+                    return finish(
+                        &solver,
+                        Status::OutputFailed { info, reason },
+                        output_seconds,
+                    );
+                }
+                output_seconds += clock.elapsed().as_secs_f64();
+                next_out += 1;
+            }
+            if done {
+                return finish(&solver, Status::Completed, output_seconds);
+            }
+            let stats = collect(&solver, output_seconds);
+            let (t, h) = (solver.state().t, solver.state().h);
+            if let ControlFlow::Break(()) = observer.step(t, h, to_slice(solver.state().y), &stats)
+            {
+                let info = info_of(&solver);
+                return finish(&solver, Status::Interrupted(info), output_seconds);
+            }
+        }
+    }
+}

@@ -1,0 +1,176 @@
+//! Initial state: a flat bed, a viscous deposit on it, and the coating film (Appendix A).
+
+use crate::grid::Grid;
+use crate::scene::{Deposit, Scene, Shape};
+use std::path::Path;
+
+/// Thickness of the deposit alone (film excluded) at `x`.
+pub fn deposit_shape(d: &Deposit, x: f64) -> f64 {
+    let r = (x - d.centre) / d.half_width;
+    if r.abs() >= 1.0 {
+        return 0.0;
+    }
+    d.height
+        * match d.shape {
+            Shape::Triangle => 1.0 - r.abs(),
+            Shape::Parabola => 1.0 - r * r,
+            Shape::Quartic => (1.0 - r * r).powi(2),
+        }
+}
+
+/// Exact volume of a shaped deposit, `∫ h dx`.
+pub fn shape_volume(d: &Deposit) -> f64 {
+    let hw = d.height * d.half_width;
+    match d.shape {
+        Shape::Triangle => hw,
+        Shape::Parabola => 4.0 / 3.0 * hw,
+        Shape::Quartic => 16.0 / 15.0 * hw,
+    }
+}
+
+/// A deposit profile read from CSV: rows `x, h_u` (a header line is allowed), `x` strictly
+/// increasing; linear between rows, zero outside.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Profile {
+    pub x: Vec<f64>,
+    pub h: Vec<f64>,
+}
+
+impl Profile {
+    /// Read and check a profile; errors name `deposit.profile` and the line.
+    pub fn read(path: &Path) -> Result<Profile, String> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| format!("deposit.profile = {:?}: cannot read: {e}", path))?;
+        Self::parse(&text).map_err(|e| format!("deposit.profile = {:?}: {e}", path))
+    }
+
+    /// Parse CSV text.
+    pub fn parse(text: &str) -> Result<Profile, String> {
+        let (mut x, mut h) = (Vec::new(), Vec::new());
+        for (i, line) in text.lines().enumerate() {
+            let line = line.trim();
+            if line.is_empty() || line.starts_with('#') {
+                continue;
+            }
+            let cols: Vec<&str> = line.split([',', ';', '\t']).map(str::trim).collect();
+            let parsed: Option<Vec<f64>> = cols.iter().map(|c| c.parse::<f64>().ok()).collect();
+            let Some(vals) = parsed else {
+                if x.is_empty() && i == 0 {
+                    continue; // header
+                }
+                return Err(format!("line {}: expected two numbers `x, h_u`", i + 1));
+            };
+            if vals.len() != 2 {
+                return Err(format!("line {}: expected two columns `x, h_u`", i + 1));
+            }
+            if !vals[0].is_finite() || !vals[1].is_finite() || vals[1] < 0.0 {
+                return Err(format!(
+                    "line {}: x must be finite and h_u finite and >= 0",
+                    i + 1
+                ));
+            }
+            if let Some(&last) = x.last() {
+                if vals[0] <= last {
+                    return Err(format!("line {}: x must be strictly increasing", i + 1));
+                }
+            }
+            x.push(vals[0]);
+            h.push(vals[1]);
+        }
+        if x.len() < 2 {
+            return Err("needs at least two rows `x, h_u`".into());
+        }
+        Ok(Profile { x, h })
+    }
+
+    /// Linear interpolation, zero outside the profile.
+    pub fn eval(&self, x: f64) -> f64 {
+        if x < self.x[0] || x > self.x[self.x.len() - 1] {
+            return 0.0;
+        }
+        let k = self
+            .x
+            .partition_point(|&v| v <= x)
+            .clamp(1, self.x.len() - 1);
+        let (x0, x1) = (self.x[k - 1], self.x[k]);
+        let s = (x - x0) / (x1 - x0);
+        self.h[k - 1] * (1.0 - s) + self.h[k] * s
+    }
+}
+
+/// The initial layers and the deposit they came from.
+#[derive(Debug, Clone)]
+pub struct InitialState {
+    /// Liquid thickness: deposit plus film.
+    pub h_u: Vec<f64>,
+    /// Granular thickness: the flat bed.
+    pub h_l: Vec<f64>,
+    /// Discrete deposit volume `Σ deposit Δx` (film excluded): the reference of every
+    /// volume fraction.
+    pub deposit_volume: f64,
+}
+
+/// Build the initial state of a scene on its grid.
+pub fn initial_state(scene: &Scene, grid: &Grid) -> Result<InitialState, String> {
+    let profile = match &scene.deposit.profile {
+        Some(p) => Some(Profile::read(p)?),
+        None => None,
+    };
+    let deposit: Vec<f64> = grid
+        .x
+        .iter()
+        .map(|&x| match &profile {
+            Some(p) => p.eval(x),
+            None => deposit_shape(&scene.deposit, x),
+        })
+        .collect();
+    let deposit_volume = grid.integrate(&deposit);
+    if !(deposit_volume > 0.0) {
+        return Err(
+            "deposit: the deposit has no volume on this grid (refine domain.dx or widen it)".into(),
+        );
+    }
+    let film = scene.regularisation.film;
+    Ok(InitialState {
+        h_u: deposit.iter().map(|d| d + film).collect(),
+        h_l: vec![scene.bed.thickness; grid.cells()],
+        deposit_volume,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn discrete_volumes_approach_exact_volumes() {
+        let grid = Grid::new(10.0, 5000);
+        for shape in [Shape::Triangle, Shape::Parabola, Shape::Quartic] {
+            let d = Deposit {
+                shape,
+                ..Deposit::default()
+            };
+            let v: f64 = grid.integrate(
+                &grid
+                    .x
+                    .iter()
+                    .map(|&x| deposit_shape(&d, x))
+                    .collect::<Vec<_>>(),
+            );
+            assert!((v - shape_volume(&d)).abs() < 1e-5, "{shape:?}: {v}");
+        }
+    }
+
+    #[test]
+    fn profile_parses_interpolates_and_rejects_bad_rows() {
+        let p = Profile::parse("x,h_u\n-1,0\n0,1\n1,0\n").unwrap();
+        assert_eq!(p.eval(-0.5), 0.5);
+        assert_eq!(p.eval(2.0), 0.0);
+        assert!(Profile::parse("0,1\n0,2\n")
+            .unwrap_err()
+            .contains("increasing"));
+        assert!(Profile::parse("0,1\n1,x\n").unwrap_err().contains("line 2"));
+        assert!(Profile::parse("0,1\n").is_err());
+        assert!(Profile::parse("0,1\n1,-1\n").is_err());
+    }
+}

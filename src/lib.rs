@@ -1,0 +1,17 @@
+//! levee: a viscous liquid spreading over a deformable granular bed.
+//!
+//! The two-layer thin-film model of Hinton & Slim (JFM Rapids 2023), discretised by
+//! conservative finite volumes with Kurganov–Tadmor face states, with an analytic sparse
+//! Jacobian, advanced by diffsol's BDF (or RK4 for reference).
+//!
+//! Layout: [`physics`] (rheology, face fluxes) → [`model`] (the semi-discrete system on a
+//! [`grid`]) → `levee_solvers` (time integrators, physics-free) → [`run`] (scene to file) with
+//! [`scene`] and [`output`] at the edge.
+
+pub mod diagnostics;
+pub mod grid;
+pub mod initial;
+pub mod model;
+pub mod output;
+pub mod physics;
+pub mod scene;

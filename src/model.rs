@@ -1,0 +1,177 @@
+//! The semi-discrete two-layer model: conservative finite volumes on a cell-centred grid.
+//!
+//! State vector ordered by cell, `y = (h_u,0, h_l,0, h_u,1, h_l,1, …)`, so the Jacobian is
+//! block-banded. Each layer obeys `dh_j/dt = −(Q_{j+½} − Q_{j−½})/Δx` with the face fluxes of
+//! [`crate::physics::flux`] and `Q = 0` on the two end faces, so the discrete mass of each
+//! layer is conserved to round-off whatever the fluxes are.
+//!
+//! The Jacobian is assembled from the exact derivatives of every face flux (see
+//! [`crate::physics::real`]); its pattern, a block-pentadiagonal band of 2×2 blocks
+//! (cells `j−2 … j+2`), is fixed and covers every limiter and yield branch.
+
+use crate::grid::Grid;
+use crate::physics::flux::{face_flux, FluxParams, STENCIL};
+use crate::physics::real::Dual;
+use levee_solvers::{JacobianPattern, OdeSystem};
+
+/// The semi-discrete two-layer model on a grid.
+#[derive(Debug, Clone)]
+pub struct TwoLayerModel {
+    pub grid: Grid,
+    pub flux: FluxParams,
+    /// First stored row of each column (column-major band).
+    first_row: Vec<usize>,
+    pattern: JacobianPattern,
+}
+
+/// Cells spanned by the Jacobian band on each side.
+const BAND: usize = 2;
+
+impl TwoLayerModel {
+    pub fn new(grid: Grid, flux: FluxParams) -> Self {
+        let n = grid.cells();
+        let mut col_ptr = Vec::with_capacity(2 * n + 1);
+        let mut row_idx = Vec::new();
+        let mut first_row = Vec::with_capacity(2 * n);
+        col_ptr.push(0);
+        for c in 0..n {
+            let lo = c.saturating_sub(BAND);
+            let hi = (c + BAND).min(n - 1);
+            for _comp in 0..2 {
+                first_row.push(2 * lo);
+                row_idx.extend(2 * lo..2 * hi + 2);
+                col_ptr.push(row_idx.len());
+            }
+        }
+        let pattern = JacobianPattern {
+            n: 2 * n,
+            col_ptr,
+            row_idx,
+        };
+        TwoLayerModel {
+            grid,
+            flux,
+            first_row,
+            pattern,
+        }
+    }
+
+    /// Number of cells.
+    pub fn cells(&self) -> usize {
+        self.grid.cells()
+    }
+
+    /// Interleave layer thicknesses into a state vector.
+    pub fn pack(h_u: &[f64], h_l: &[f64]) -> Vec<f64> {
+        h_u.iter().zip(h_l).flat_map(|(u, l)| [*u, *l]).collect()
+    }
+
+    /// Split a state vector into `(h_u, h_l)`.
+    pub fn unpack(y: &[f64]) -> (Vec<f64>, Vec<f64>) {
+        let h_u = y.iter().step_by(2).copied().collect();
+        let h_l = y.iter().skip(1).step_by(2).copied().collect();
+        (h_u, h_l)
+    }
+
+    /// Cell of stencil slot `k` (0..4) of face `j+½`, with mirror ghosts at the ends.
+    #[inline]
+    fn stencil_cell(&self, j: usize, k: usize) -> usize {
+        let n = self.cells() as isize;
+        let c = j as isize - 1 + k as isize;
+        if c < 0 {
+            -c - 1
+        } else if c >= n {
+            2 * n - 1 - c
+        } else {
+            c
+        }
+        .clamp(0, n - 1) as usize
+    }
+
+    /// Face fluxes `(Q_u, Q_l)` of the interior face `j+½` (0 ≤ j < N−1).
+    #[inline]
+    fn face_values(&self, y: &[f64], j: usize) -> (f64, f64) {
+        let mut w = [0.0; STENCIL];
+        for k in 0..4 {
+            let c = self.stencil_cell(j, k);
+            w[2 * k] = y[2 * c];
+            w[2 * k + 1] = y[2 * c + 1];
+        }
+        face_flux(&self.flux, &w)
+    }
+
+    /// Fluxes at every face, `N + 1` values per layer including the zero end faces
+    /// (diagnostics and tests).
+    pub fn fluxes(&self, y: &[f64]) -> (Vec<f64>, Vec<f64>) {
+        let n = self.cells();
+        let mut qu = vec![0.0; n + 1];
+        let mut ql = vec![0.0; n + 1];
+        for j in 0..n - 1 {
+            let (a, b) = self.face_values(y, j);
+            qu[j + 1] = a;
+            ql[j + 1] = b;
+        }
+        (qu, ql)
+    }
+
+    #[inline]
+    fn position(&self, row: usize, col: usize) -> usize {
+        self.pattern.col_ptr[col] + row - self.first_row[col]
+    }
+}
+
+impl OdeSystem for TwoLayerModel {
+    fn len(&self) -> usize {
+        2 * self.cells()
+    }
+
+    fn rhs_inplace(&self, y: &[f64], dydt: &mut [f64]) {
+        let n = self.cells();
+        let inv_dx = 1.0 / self.grid.dx;
+        let (mut qu_left, mut ql_left) = (0.0, 0.0);
+        for j in 0..n {
+            let (qu_right, ql_right) = if j + 1 < n {
+                self.face_values(y, j)
+            } else {
+                (0.0, 0.0)
+            };
+            dydt[2 * j] = -(qu_right - qu_left) * inv_dx;
+            dydt[2 * j + 1] = -(ql_right - ql_left) * inv_dx;
+            qu_left = qu_right;
+            ql_left = ql_right;
+        }
+    }
+
+    fn jacobian_pattern(&self) -> JacobianPattern {
+        self.pattern.clone()
+    }
+
+    fn jacobian_inplace(&self, y: &[f64], values: &mut [f64]) {
+        values.iter_mut().for_each(|v| *v = 0.0);
+        let n = self.cells();
+        let inv_dx = 1.0 / self.grid.dx;
+        for j in 0..n - 1 {
+            let mut w = [Dual::<STENCIL>::var(0.0, 0); STENCIL];
+            let mut cols = [0usize; STENCIL];
+            for k in 0..4 {
+                let c = self.stencil_cell(j, k);
+                for comp in 0..2 {
+                    let slot = 2 * k + comp;
+                    w[slot] = Dual::var(y[2 * c + comp], slot);
+                    cols[slot] = 2 * c + comp;
+                }
+            }
+            let (qu, ql) = face_flux(&self.flux, &w);
+            // Q_{j+½} leaves cell j and enters cell j+1
+            for (slot, &col) in cols.iter().enumerate() {
+                for (comp, q) in [(0, &qu), (1, &ql)] {
+                    let d = q.d[slot] * inv_dx;
+                    if d != 0.0 {
+                        values[self.position(2 * j + comp, col)] -= d;
+                        values[self.position(2 * (j + 1) + comp, col)] += d;
+                    }
+                }
+            }
+        }
+    }
+}

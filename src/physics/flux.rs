@@ -1,0 +1,168 @@
+//! Face fluxes of the two-layer model: central free-surface gradient, Kurganov–Tadmor
+//! central-upwind face states with a minmod limiter.
+//!
+//! For the face `j+½` between cells `j` and `j+1`, with cell values `w = (h_u, h_l)`:
+//!
+//! ```text
+//! s      = (H_{j+1} − H_j) / Δx                                  (central free-surface slope)
+//! σ_k    = minmod(w_k − w_{k−1}, w_{k+1} − w_k)                  (per layer, undivided)
+//! w⁻     = w_j + σ_j / 2,     w⁺ = w_{j+1} − σ_{j+1} / 2         (limited face states)
+//! G(w,s) = ( −M_g(w) F(s) − α h_u³ s ,  −M_l(w) F(s) )           (fluxes 2.12, 2.11 at slope s)
+//! a_i    = max(|∂G_i/∂w_i|(w⁻, s), |∂G_i/∂w_i|(w⁺, s))           (local speed of layer i)
+//! Q_i    = ½[G_i(w⁻, s) + G_i(w⁺, s)] − ½ a_i (w⁺_i − w⁻_i)      (Kurganov & Tadmor 2000, 3.5)
+//! ```
+//!
+//! At fixed slope the fluxes are kinematic waves in the layer thicknesses (the steep liquid
+//! front of stage 2 is a shock of `Q_u ≈ ∓α μ_s h_u³`); the `a_i` term is KT's numerical
+//! viscosity for them, of second order where the solution is smooth (`w⁺ − w⁻ = O(Δx²)`) and
+//! zero on a rigid bed (`∂G_l/∂h_l ∝ F ≈ 0`). The minmod states lie between neighbouring cell
+//! values, so the mobilities never see a thickness outside the local range. The ends are
+//! zero-flux faces, with mirror ghost cells (∂h/∂x = 0) for the reconstruction.
+
+use super::real::Real;
+use super::rheology::{
+    dragged_mobility, dragged_mobility_du, granular_mobility, granular_mobility_dl,
+    viscous_mobility, YieldFunction,
+};
+
+/// Parameters of the face flux.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FluxParams {
+    pub yield_fn: YieldFunction,
+    pub alpha: f64,
+    pub dx: f64,
+}
+
+/// Number of local unknowns a face flux depends on: `(h_u, h_l)` of cells `j−1 … j+2`.
+pub const STENCIL: usize = 8;
+
+/// minmod(a, b): the smaller slope when both agree in sign, else zero.
+#[inline]
+fn minmod<R: Real>(a: R, b: R) -> R {
+    if a.re() * b.re() <= 0.0 {
+        R::cst(0.0)
+    } else if a.re().abs() < b.re().abs() {
+        a
+    } else {
+        b
+    }
+}
+
+/// `(Q_u, Q_l)` at face `j+½` from the stencil
+/// `w = [u_{j−1}, l_{j−1}, u_j, l_j, u_{j+1}, l_{j+1}, u_{j+2}, l_{j+2}]`.
+#[inline]
+pub fn face_flux<R: Real>(p: &FluxParams, w: &[R; STENCIL]) -> (R, R) {
+    let half = |x: R| x.scale(0.5);
+    let um = w[2] + half(minmod(w[2] - w[0], w[4] - w[2]));
+    let lm = w[3] + half(minmod(w[3] - w[1], w[5] - w[3]));
+    let up = w[4] - half(minmod(w[4] - w[2], w[6] - w[4]));
+    let lp = w[5] - half(minmod(w[5] - w[3], w[7] - w[5]));
+    let s = ((w[4] + w[5]) - (w[2] + w[3])).scale(1.0 / p.dx);
+    let f = p.yield_fn.eval(s);
+    let alpha = p.alpha;
+    let g_u = |u: R, l: R| -(dragged_mobility(u, l) * f) - (viscous_mobility(u) * s).scale(alpha);
+    let g_l = |u: R, l: R| -(granular_mobility(u, l) * f);
+    let c_u = |u: R, l: R| {
+        let up = u.pos();
+        (dragged_mobility_du(u, l) * f + (up * up * s).scale(3.0 * alpha)).abs()
+    };
+    let c_l = |u: R, l: R| (granular_mobility_dl(u, l) * f).abs();
+    let max = |a: R, b: R| if a.re() >= b.re() { a } else { b };
+    let a_u = max(c_u(um, lm), c_u(up, lp));
+    let a_l = max(c_l(um, lm), c_l(up, lp));
+    let q_u = half(g_u(um, lm) + g_u(up, lp)) - half(a_u * (up - um));
+    let q_l = half(g_l(um, lm) + g_l(up, lp)) - half(a_l * (lp - lm));
+    (q_u, q_l)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn params(mu_s: f64) -> FluxParams {
+        FluxParams {
+            yield_fn: YieldFunction { mu_s, delta: 1e-9 },
+            alpha: 1.0,
+            dx: 0.01,
+        }
+    }
+
+    #[test]
+    fn flat_surface_gives_zero_flux() {
+        // liquid over a dip in the bed with a flat free surface: no motion
+        let w = [0.2, 1.0, 0.3, 0.9, 0.4, 0.8, 0.5, 0.7];
+        let (qu, ql) = face_flux(&params(0.25), &w);
+        assert!(qu.abs() < 1e-14 && ql.abs() < 1e-14, "{qu} {ql}");
+    }
+
+    #[test]
+    fn flux_runs_down_the_free_surface() {
+        // surface falls to the right: both layers flow right (positive flux) once yielded
+        let w = [1.0, 1.0, 1.0, 1.0, 0.99, 0.99, 0.98, 0.98];
+        let (qu, ql) = face_flux(&params(0.25), &w);
+        assert!(qu > 0.0 && ql > 0.0);
+        // below yield the grains are (numerically) rigid
+        let w = [1.0, 1.0, 1.0, 1.0, 0.9995, 1.0, 0.999, 1.0];
+        let (_, ql) = face_flux(&params(0.25), &w);
+        assert!(ql.abs() < 1e-8);
+    }
+
+    #[test]
+    fn uniform_states_reduce_to_the_paper_fluxes() {
+        // with linear data the limiter reconstructs exactly and KT's term vanishes
+        let (u, l, s) = (0.5, 1.0, -0.5);
+        let dx = 0.01;
+        let h = |k: f64| (u + l) + s * dx * k;
+        // split the linear surface so that each layer is linear too
+        let w = [u, h(-1.0) - u, u, h(0.0) - u, u, h(1.0) - u, u, h(2.0) - u];
+        let p = params(0.25);
+        let (qu, ql) = face_flux(&p, &w);
+        let lf = 0.5 * ((h(0.0) - u) + (h(1.0) - u));
+        let f = p.yield_fn.eval(s);
+        let hh = u + lf;
+        let ql_exact = -0.4 * (hh.powf(1.5) * (3.0 * lf - 2.0 * u) + 2.0 * u.powf(2.5)) * f;
+        let qu_exact = -2.0 * (hh.powf(1.5) * u - u.powf(2.5)) * f - u.powi(3) * s;
+        assert!((ql - ql_exact).abs() < 1e-12, "{ql} {ql_exact}");
+        assert!((qu - qu_exact).abs() < 1e-12, "{qu} {qu_exact}");
+    }
+}
+
+#[cfg(test)]
+mod derivative_tests {
+    use super::*;
+    use crate::physics::real::Dual;
+
+    #[test]
+    fn face_flux_gradient_matches_finite_differences() {
+        let p = FluxParams {
+            yield_fn: YieldFunction {
+                mu_s: 0.25,
+                delta: 1e-9,
+            },
+            alpha: 1.0,
+            dx: 1.0 / 6.0,
+        };
+        let w = [0.31, 1.21, 0.42, 1.25, 0.47, 1.22, 0.49, 1.12];
+        let wd: [Dual<8>; 8] = std::array::from_fn(|i| Dual::var(w[i], i));
+        let (qu, ql) = face_flux(&p, &wd);
+        for i in 0..8 {
+            let h = 1e-7;
+            let (mut a, mut b) = (w, w);
+            a[i] += h;
+            b[i] -= h;
+            let (qa, la) = face_flux(&p, &a);
+            let (qb, lb) = face_flux(&p, &b);
+            let (fu, fl) = ((qa - qb) / (2.0 * h), (la - lb) / (2.0 * h));
+            assert!(
+                (qu.d[i] - fu).abs() < 1e-5 * (1.0 + fu.abs()),
+                "Q_u slot {i}: {} vs {fu}",
+                qu.d[i]
+            );
+            assert!(
+                (ql.d[i] - fl).abs() < 1e-5 * (1.0 + fl.abs()),
+                "Q_l slot {i}: {} vs {fl}",
+                ql.d[i]
+            );
+        }
+    }
+}

@@ -1,0 +1,162 @@
+//! The granular yield function and the layer mobilities of the dimensionless model
+//! (Hinton & Slim 2023, eqs 2.7, 2.11, 2.12, A1).
+
+use super::real::Real;
+
+/// Regularised yield function `F(s)` of the free-surface slope `s = ∂H/∂x`.
+///
+/// The paper's (2.7) is `F(s) = sgn(s) max(0, |s| − μ_s)`, regularised in (A1) by replacing
+/// `max(0, a)` with `R(a) = ½[a + √(a² + δ)]`. Taken literally, `sgn(s) R(|s| − μ_s)` jumps by
+/// `≈ δ/(2μ_s)` at `s = 0` — exactly where the flat film and pond sit — so Newton would see a
+/// discontinuous right-hand side there. levee uses the odd, C^∞ form
+///
+/// ```text
+/// F_δ(s) = R(s − μ_s) − R(−s − μ_s),
+/// ```
+///
+/// which differs from (A1) by at most `δ / (4 μ_s)` for every `s` (1e-9 at the defaults) and
+/// reduces to (A1) away from `s = 0`. For `μ_s = 0` there is no yield: `F(s) = s` exactly.
+///
+/// `R(a)` is evaluated as `½δ / (√(a²+δ) − a)` for `a < 0` to avoid cancellation in the rigid
+/// branch, where its value (≈ δ/(4|a|)) is what makes the bed creep.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct YieldFunction {
+    pub mu_s: f64,
+    pub delta: f64,
+}
+
+impl YieldFunction {
+    /// `F_δ(s)`.
+    #[inline]
+    pub fn eval<R: Real>(&self, s: R) -> R {
+        if self.mu_s == 0.0 {
+            return s;
+        }
+        self.smooth_max0(s - R::cst(self.mu_s)) - self.smooth_max0(-s - R::cst(self.mu_s))
+    }
+
+    /// `R(a) = ½[a + √(a² + δ)]`, cancellation-free.
+    #[inline]
+    fn smooth_max0<R: Real>(&self, a: R) -> R {
+        let r = (a * a + R::cst(self.delta)).sqrt();
+        if a.re() >= 0.0 {
+            (a + r).scale(0.5)
+        } else {
+            (r - a).recip().scale(0.5 * self.delta)
+        }
+    }
+}
+
+/// Granular mobility `M_l(h_u, h_l) = (2/5)[H^{3/2}(3h_l − 2h_u) + 2h_u^{5/2}]`, so that
+/// `Q_l = −M_l F(∂H/∂x)` (2.11).
+#[inline]
+pub fn granular_mobility<R: Real>(u: R, l: R) -> R {
+    let (u, l) = (u.pos(), l.pos());
+    ((u + l).pow32() * (l.scale(3.0) - u.scale(2.0)) + u.pow52().scale(2.0)).scale(0.4)
+}
+
+/// `∂M_l/∂h_l = (2/5)[(3/2)H^{1/2}(3h_l − 2h_u) + 3H^{3/2}]`.
+#[inline]
+pub fn granular_mobility_dl<R: Real>(u: R, l: R) -> R {
+    let (u, l) = (u.pos(), l.pos());
+    let h = u + l;
+    (h.pow12() * (l.scale(3.0) - u.scale(2.0)).scale(1.5) + h.pow32().scale(3.0)).scale(0.4)
+}
+
+/// Mobility of the liquid dragged by the yielded grains, `M_g = 2[H^{3/2}h_u − h_u^{5/2}]`,
+/// so that `Q_u = −M_g F(∂H/∂x) − α h_u³ ∂H/∂x` (2.12).
+#[inline]
+pub fn dragged_mobility<R: Real>(u: R, l: R) -> R {
+    let (u, l) = (u.pos(), l.pos());
+    ((u + l).pow32() * u - u.pow52()).scale(2.0)
+}
+
+/// `∂M_g/∂h_u = 2[(3/2)H^{1/2}h_u + H^{3/2} − (5/2)h_u^{3/2}]`.
+#[inline]
+pub fn dragged_mobility_du<R: Real>(u: R, l: R) -> R {
+    let (u, l) = (u.pos(), l.pos());
+    let h = u + l;
+    (h.pow12() * u.scale(1.5) + h.pow32() - u.pow32().scale(2.5)).scale(2.0)
+}
+
+/// Viscous mobility of the liquid, `h_u³` (times α in the flux).
+#[inline]
+pub fn viscous_mobility<R: Real>(u: R) -> R {
+    let u = u.pos();
+    u * u * u
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::physics::real::Dual;
+
+    fn fd(f: impl Fn(f64) -> f64, x: f64) -> f64 {
+        let h = 1e-7 * x.abs().max(1e-2);
+        (f(x + h) - f(x - h)) / (2.0 * h)
+    }
+
+    #[test]
+    fn yield_function_is_odd_and_close_to_a1() {
+        let f = YieldFunction {
+            mu_s: 0.25,
+            delta: 1e-9,
+        };
+        for &s in &[
+            -2.0, -0.3, -0.25, -0.1, 0.0, 1e-6, 0.1, 0.24, 0.25, 0.26, 1.0,
+        ] {
+            let a = f64::abs(s) - 0.25;
+            let a1 = f64::signum(s) * 0.5 * (a + (a * a + 1e-9).sqrt());
+            let a1 = if s == 0.0 { 0.0 } else { a1 };
+            assert!(
+                (f.eval(s) - a1).abs() <= 1e-9 / (4.0 * 0.25) * 1.0001,
+                "s = {s}"
+            );
+            assert_eq!(f.eval(-s), -f.eval(s));
+        }
+        // rigid branch: tiny positive creep, no cancellation to zero or negative
+        assert!(f.eval(0.1) > 0.0 && f.eval(0.1) < 1e-8);
+    }
+
+    #[test]
+    fn no_yield_when_mu_s_is_zero() {
+        let f = YieldFunction {
+            mu_s: 0.0,
+            delta: 1e-9,
+        };
+        assert_eq!(f.eval(0.3), 0.3);
+        assert_eq!(f.eval(-1e-12), -1e-12);
+    }
+
+    #[test]
+    fn mobility_derivatives_match_finite_differences() {
+        for &(u, l) in &[(0.5, 1.0), (1e-5, 1.2), (1.3, 0.2), (0.7, 0.7)] {
+            let dl = granular_mobility_dl(u, l);
+            assert!((dl - fd(|l| granular_mobility(u, l), l)).abs() < 1e-6 * (1.0 + dl.abs()));
+            let du = dragged_mobility_du(u, l);
+            assert!((du - fd(|u| dragged_mobility(u, l), u)).abs() < 1e-6 * (1.0 + du.abs()));
+        }
+        let f = YieldFunction {
+            mu_s: 0.25,
+            delta: 1e-9,
+        };
+        for &s in &[-0.5, -0.25001, 0.1, 0.2499, 0.25, 0.3] {
+            let d = f.eval(Dual::<1>::var(s, 0)).d[0];
+            let e = fd(|s| f.eval(s), s);
+            assert!(
+                (d - e).abs() < 1e-5 * (1.0 + d.abs()),
+                "s = {s}: {d} vs {e}"
+            );
+        }
+    }
+
+    #[test]
+    fn mobilities_are_non_negative() {
+        for &u in &[0.0, 1e-5, 0.1, 1.0, 3.0] {
+            for &l in &[0.0, 1e-3, 0.5, 1.0, 2.0] {
+                assert!(granular_mobility(u, l) >= -1e-15, "u={u} l={l}");
+                assert!(dragged_mobility(u, l) >= -1e-15, "u={u} l={l}");
+            }
+        }
+    }
+}

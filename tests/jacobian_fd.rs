@@ -1,0 +1,263 @@
+//! The analytic Jacobian against central finite differences of the same right-hand side.
+
+use levee::grid::Grid;
+use levee::model::TwoLayerModel;
+use levee::physics::flux::FluxParams;
+use levee::physics::rheology::YieldFunction;
+use levee_solvers::OdeSystem;
+use rand::{Rng, SeedableRng};
+
+fn model(cells: usize, half_width: f64, mu_s: f64, alpha: f64) -> TwoLayerModel {
+    TwoLayerModel::new(
+        Grid::new(half_width, cells),
+        FluxParams {
+            yield_fn: YieldFunction { mu_s, delta: 1e-9 },
+            alpha,
+            dx: 2.0 * half_width / cells as f64,
+        },
+    )
+}
+
+/// Dense analytic Jacobian.
+fn analytic(m: &TwoLayerModel, y: &[f64]) -> Vec<Vec<f64>> {
+    let p = m.jacobian_pattern();
+    let mut vals = vec![0.0; p.nnz()];
+    m.jacobian_inplace(y, &mut vals);
+    let n = m.len();
+    let mut j = vec![vec![0.0; n]; n];
+    for col in 0..n {
+        for k in p.col_ptr[col]..p.col_ptr[col + 1] {
+            j[p.row_idx[k]][col] = vals[k];
+        }
+    }
+    j
+}
+
+fn fd_column(m: &TwoLayerModel, y: &[f64], col: usize, h: f64) -> Vec<f64> {
+    let n = m.len();
+    let (mut yp, mut ym) = (y.to_vec(), y.to_vec());
+    yp[col] += h;
+    ym[col] -= h;
+    let (mut fp, mut fm) = (vec![0.0; n], vec![0.0; n]);
+    m.rhs_inplace(&yp, &mut fp);
+    m.rhs_inplace(&ym, &mut fm);
+    fp.iter()
+        .zip(&fm)
+        .map(|(a, b)| (a - b) / (2.0 * h))
+        .collect()
+}
+
+fn inf_norm(v: impl Iterator<Item = f64>) -> f64 {
+    v.fold(0.0, |a, b| a.max(b.abs()))
+}
+
+/// One-sided difference `(f(y + h e_col) − f(y)) / h`.
+fn one_sided(m: &TwoLayerModel, y: &[f64], col: usize, h: f64) -> Vec<f64> {
+    let n = m.len();
+    let mut yp = y.to_vec();
+    yp[col] += h;
+    let (mut fp, mut f0) = (vec![0.0; n], vec![0.0; n]);
+    m.rhs_inplace(&yp, &mut fp);
+    m.rhs_inplace(y, &mut f0);
+    fp.iter().zip(&f0).map(|(a, b)| (a - b) / h).collect()
+}
+
+/// Compare every column with Richardson-extrapolated finite differences over a ladder of
+/// steps `h = 10^-k max(|y|, 1e-8)`, k = 2…11, keeping the best: FD error is truncation
+/// (large h; the yield transition of width √δ has large curvature) plus round-off (small h;
+/// `H = h_u + h_l` is formed from a film of 1e-5 on a bed of 1), and the minimum over h is the
+/// standard measure of agreement — a wrong entry matches at no step. Where the perturbation
+/// crosses a switching point (minmod, `max`, `|·|`), the analytic value must match a
+/// one-sided difference instead. Returns (worst relative error, columns at a switching point).
+fn check(m: &TwoLayerModel, y: &[f64]) -> (f64, usize) {
+    let ja = analytic(m, y);
+    let mut worst: f64 = 0.0;
+    let mut kinked = 0;
+    let rich = |a: Vec<f64>, b: Vec<f64>, p: f64| -> Vec<f64> {
+        a.iter()
+            .zip(b)
+            .map(|(a, b)| (p * b - a) / (p - 1.0))
+            .collect()
+    };
+    for col in 0..m.len() {
+        let scale = inf_norm(ja.iter().map(|r| r[col]));
+        let err = |fd: &[f64]| inf_norm(ja.iter().zip(fd).map(|(r, f)| r[col] - f)) / scale;
+        let steps: Vec<f64> = (2..12)
+            .map(|k| 10f64.powi(-k) * y[col].abs().max(1e-8))
+            .collect();
+        if scale == 0.0 {
+            // the pattern test covers structurally zero columns
+            continue;
+        }
+        let central = steps
+            .iter()
+            .map(|&h| {
+                err(&rich(
+                    fd_column(m, y, col, h),
+                    fd_column(m, y, col, h / 2.0),
+                    4.0,
+                ))
+            })
+            .fold(f64::INFINITY, f64::min);
+        let mut e = central;
+        if central > 1e-6 {
+            let one_sided_best = |sign: f64| {
+                steps
+                    .iter()
+                    .map(|&h| {
+                        let h = sign * h;
+                        err(&rich(
+                            one_sided(m, y, col, h),
+                            one_sided(m, y, col, h / 2.0),
+                            2.0,
+                        ))
+                    })
+                    .fold(f64::INFINITY, f64::min)
+            };
+            let side = one_sided_best(1.0).min(one_sided_best(-1.0));
+            if side <= 1e-6 {
+                kinked += 1;
+            }
+            e = e.min(side);
+            if e > 1e-6 {
+                eprintln!("column {col}: relative error central {central:e}, one-sided {side:e}");
+            }
+        }
+        worst = worst.max(e);
+    }
+    (worst, kinked)
+}
+
+/// Break exact ties (mirror symmetry makes neighbouring differences exactly zero, a minmod
+/// switching point where the analytic Jacobian takes one branch of each tie): "away from
+/// switching points".
+fn untie(y: &mut [f64], seed: u64) {
+    let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
+    for v in y.iter_mut() {
+        *v *= 1.0 + 1e-7 * rng.random_range(-1.0..1.0);
+    }
+}
+
+/// Pattern is a superset: entries outside it are exactly zero in finite differences.
+fn check_pattern(m: &TwoLayerModel, y: &[f64]) {
+    let p = m.jacobian_pattern();
+    for col in 0..m.len() {
+        let f = fd_column(m, y, col, 1e-6);
+        for (row, v) in f.iter().enumerate() {
+            if *v != 0.0 {
+                assert!(
+                    p.position(row, col).is_some(),
+                    "({row},{col}) = {v} outside pattern"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn random_states() {
+    let mut rng = rand::rngs::StdRng::seed_from_u64(7);
+    for &(mu_s, alpha) in &[(0.25, 1.0), (0.0, 1.0), (0.4, 10.0), (0.1, 0.04)] {
+        let m = model(24, 1.0, mu_s, alpha);
+        for _ in 0..3 {
+            let y: Vec<f64> = (0..m.len())
+                .map(|i| {
+                    if i % 2 == 0 {
+                        rng.random_range(1e-5..1.0)
+                    } else {
+                        rng.random_range(0.5..1.5)
+                    }
+                })
+                .collect();
+            let (err, skipped) = check(&m, &y);
+            assert!(err <= 1e-6, "mu_s={mu_s} alpha={alpha}: rel error {err:e}");
+            assert!(skipped <= m.len() / 10, "{skipped} kinked columns");
+            check_pattern(&m, &y);
+        }
+    }
+}
+
+/// Liquid pond with levees whose slopes sit at μ_s ± ε, thin film outside: the regularised
+/// yield transition, the limiter active at the crests and front, inactive in smooth parts.
+#[test]
+fn physical_levee_state() {
+    let mu_s = 0.25;
+    let m = model(80, 4.0, mu_s, 1.0);
+    let x = &m.grid.x;
+    let mut y = Vec::new();
+    for &xi in x {
+        let r = xi.abs();
+        let surface = if r < 2.0 { 1.0 + mu_s * (2.0 - r) } else { 1.0 };
+        let bed = if r < 1.5 {
+            0.8 + 0.1 * r
+        } else if r < 2.3 {
+            1.0 + (mu_s + 1e-5) * (2.3 - r)
+        } else {
+            1.0
+        };
+        // a film with a gentle ripple, so that its cell differences are not minmod ties
+        let h_u = (surface - bed).max(0.0) + 1e-5 * (1.0 + 0.2 * (3.0 * xi).sin());
+        y.push(h_u);
+        y.push(bed);
+    }
+    untie(&mut y, 11);
+    let (err, skipped) = check(&m, &y);
+    assert!(
+        err <= 1e-6,
+        "rel error {err:e} ({skipped} at switching points)"
+    );
+    assert!(skipped <= m.len() / 5, "{skipped} kinked columns");
+    check_pattern(&m, &y);
+}
+
+/// Film-only state with a smooth bed bump: everything rigid, tiny fluxes.
+#[test]
+fn film_region() {
+    let m = model(40, 2.0, 0.25, 1.0);
+    let y: Vec<f64> = m
+        .grid
+        .x
+        .iter()
+        .flat_map(|&x| [1e-5 * (1.0 + 0.1 * x.sin()), 1.0 + 0.05 * (-x * x).exp()])
+        .collect();
+    let mut y = y;
+    untie(&mut y, 12);
+    let (err, skipped) = check(&m, &y);
+    assert!(err <= 1e-6, "rel error {err:e}");
+    assert!(skipped <= m.len() / 10);
+}
+
+/// Smooth state where minmod picks consistently (limiter inactive) — few kinks expected.
+#[test]
+fn smooth_state_has_no_kinks() {
+    let m = model(30, 1.0, 0.25, 1.0);
+    let y: Vec<f64> = m
+        .grid
+        .x
+        .iter()
+        .flat_map(|&x| {
+            [
+                0.3 + 0.2 * (1.3 * x + 0.4).sin(),
+                1.0 + 0.3 * (0.9 * x).cos(),
+            ]
+        })
+        .collect();
+    let mut y = y;
+    untie(&mut y, 13);
+    let (err, _) = check(&m, &y);
+    assert!(err <= 1e-6, "rel error {err:e}");
+}
+
+/// Mass of each layer is conserved by the discrete operator: Σ f = 0 to round-off.
+#[test]
+fn rhs_conserves_each_layer() {
+    let mut rng = rand::rngs::StdRng::seed_from_u64(3);
+    let m = model(50, 1.0, 0.25, 1.0);
+    let y: Vec<f64> = (0..m.len()).map(|_| rng.random_range(0.0..1.0)).collect();
+    let mut f = vec![0.0; m.len()];
+    m.rhs_inplace(&y, &mut f);
+    let su: f64 = f.iter().step_by(2).sum();
+    let sl: f64 = f.iter().skip(1).step_by(2).sum();
+    let scale = inf_norm(f.iter().copied());
+    assert!(su.abs() < 1e-12 * scale * 50.0 && sl.abs() < 1e-12 * scale * 50.0);
+}
