@@ -3,7 +3,7 @@
 use crate::grid::Grid;
 
 /// Names, units and meanings of the diagnostics, in the order of [`Diagnostics::values`].
-pub const DIAGNOSTICS: [(&str, &str, &str); 5] = [
+pub const DIAGNOSTICS: [(&str, &str, &str); 6] = [
     ("mass_u", "L^2", "liquid volume per unit width, sum of h_u dx (film included)"),
     ("mass_l", "L^2", "granular volume per unit width, sum of h_l dx"),
     ("max_h_l", "L", "maximum granular thickness"),
@@ -13,6 +13,7 @@ pub const DIAGNOSTICS: [(&str, &str, &str); 5] = [
         "liquid between the two crests of the granular layer, film excluded, over the initial deposit volume",
     ),
     ("min_h_u", "L", "minimum liquid thickness"),
+    ("min_h_l", "L", "minimum granular thickness"),
 ];
 
 /// Diagnostics of one state.
@@ -62,13 +63,14 @@ impl Diagnostics {
     }
 
     /// Values in the order of [`DIAGNOSTICS`].
-    pub fn values(&self) -> [f64; 5] {
+    pub fn values(&self) -> [f64; 6] {
         [
             self.mass_u,
             self.mass_l,
             self.max_h_l,
             self.trapped_fraction,
             self.min_h_u,
+            self.min_h_l,
         ]
     }
 }

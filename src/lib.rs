@@ -14,4 +14,5 @@ pub mod initial;
 pub mod model;
 pub mod output;
 pub mod physics;
+pub mod run;
 pub mod scene;

@@ -18,7 +18,7 @@ pub mod stats;
 pub mod status;
 pub mod system;
 
-pub use bdf::{Bdf, BdfSettings};
+pub use bdf::{Bdf, BdfSettings, LinearSolverKind};
 pub use observer::{NullObserver, Observer, Recorder};
 pub use rk4::Rk4;
 pub use stats::Statistics;

@@ -49,10 +49,15 @@ impl YieldFunction {
 
 /// Granular mobility `M_l(h_u, h_l) = (2/5)[H^{3/2}(3h_l − 2h_u) + 2h_u^{5/2}]`, so that
 /// `Q_l = −M_l F(∂H/∂x)` (2.11).
+///
+/// `M_l ≥ 0` with `M_l = O(h_l²)` as `h_l → 0`; the two terms cancel there, so the rounded
+/// value is clamped at zero (a negative mobility would push grains up the slope).
 #[inline]
 pub fn granular_mobility<R: Real>(u: R, l: R) -> R {
     let (u, l) = (u.pos(), l.pos());
-    ((u + l).pow32() * (l.scale(3.0) - u.scale(2.0)) + u.pow52().scale(2.0)).scale(0.4)
+    ((u + l).pow32() * (l.scale(3.0) - u.scale(2.0)) + u.pow52().scale(2.0))
+        .scale(0.4)
+        .pos()
 }
 
 /// `∂M_l/∂h_l = (2/5)[(3/2)H^{1/2}(3h_l − 2h_u) + 3H^{3/2}]`.
@@ -65,10 +70,18 @@ pub fn granular_mobility_dl<R: Real>(u: R, l: R) -> R {
 
 /// Mobility of the liquid dragged by the yielded grains, `M_g = 2[H^{3/2}h_u − h_u^{5/2}]`,
 /// so that `Q_u = −M_g F(∂H/∂x) − α h_u³ ∂H/∂x` (2.12).
+///
+/// Evaluated as `2 h_u h_l (H² + H h_u + h_u²) / (H^{3/2} + h_u^{3/2})`, the same quantity
+/// without the cancellation of `H^{3/2} − h_u^{3/2}` on a thin bed: exactly zero at `h_l = 0`.
 #[inline]
 pub fn dragged_mobility<R: Real>(u: R, l: R) -> R {
     let (u, l) = (u.pos(), l.pos());
-    ((u + l).pow32() * u - u.pow52()).scale(2.0)
+    let h = u + l;
+    let den = h.pow32() + u.pow32();
+    if den.re() <= 0.0 {
+        return R::cst(0.0);
+    }
+    (u * l * (h * h + h * u + u * u) * den.recip()).scale(2.0)
 }
 
 /// `∂M_g/∂h_u = 2[(3/2)H^{1/2}h_u + H^{3/2} − (5/2)h_u^{3/2}]`.

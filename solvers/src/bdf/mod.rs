@@ -3,17 +3,29 @@
 //! Outputs are produced by diffsol's dense interpolation between accepted steps, so requested
 //! output times never force extra steps; the end time is hit exactly (diffsol's stop time).
 
+mod banded_lu;
 mod checked_lu;
 mod equations;
 
+pub use banded_lu::BandedLu;
 pub use checked_lu::CheckedSparseLu;
 
 use crate::{check_problem, Integrator, Observer, Outcome, Problem, Statistics, Status, StopInfo};
 use diffsol::error::OdeSolverError;
-use diffsol::{DiffsolError, OdeBuilder, OdeSolverMethod, OdeSolverStopReason};
+use diffsol::{DiffsolError, LinearSolver, OdeBuilder, OdeSolverMethod, OdeSolverStopReason};
 use equations::{to_slice, zeros, Equations, M};
 use std::ops::ControlFlow;
 use std::time::Instant;
+
+/// Linear solver for the Newton systems.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum LinearSolverKind {
+    /// Banded LU with partial pivoting, bandwidths read from the Jacobian pattern (default).
+    #[default]
+    Banded,
+    /// faer's general sparse LU (symbolic analysis once, numeric per update).
+    SparseLu,
+}
 
 /// BDF settings. Every field has a documented default ([`BdfSettings::default`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -40,10 +52,17 @@ pub struct BdfSettings {
     pub newton_tolerance: f64,
     /// Largest step growth factor (default 2).
     pub max_growth: f64,
-    /// Steps between Newton matrix updates (default 20).
+    /// Steps between Newton matrix updates (default 1; diffsol's is 20).
+    ///
+    /// A stiff system whose Jacobian changes sharply with the state — the regularised yield
+    /// threshold of levee switches on across a slope change of √δ — makes modified Newton with
+    /// a stale matrix fail and cut the step. Refreshing every step cost 6× fewer steps and 4×
+    /// less time on the figure-2 scene (Δx = 0.02, t = 100; see BENCHMARKS.md).
     pub update_jacobian_after_steps: usize,
-    /// Steps between fresh Jacobian evaluations (default 50).
+    /// Steps between fresh Jacobian evaluations (default 1; diffsol's is 50).
     pub update_rhs_jacobian_after_steps: usize,
+    /// Linear solver of the Newton systems (default banded).
+    pub linear_solver: LinearSolverKind,
 }
 
 impl Default for BdfSettings {
@@ -59,8 +78,9 @@ impl Default for BdfSettings {
             max_newton_failures: 20,
             newton_tolerance: 0.2,
             max_growth: 2.0,
-            update_jacobian_after_steps: 20,
-            update_rhs_jacobian_after_steps: 50,
+            update_jacobian_after_steps: 1,
+            update_rhs_jacobian_after_steps: 1,
+            linear_solver: LinearSolverKind::Banded,
         }
     }
 }
@@ -140,6 +160,19 @@ impl Integrator for Bdf {
     }
 
     fn integrate(&self, problem: &Problem<'_>, observer: &mut dyn Observer) -> Outcome {
+        match self.settings.linear_solver {
+            LinearSolverKind::Banded => self.integrate_with::<BandedLu>(problem, observer),
+            LinearSolverKind::SparseLu => self.integrate_with::<CheckedSparseLu>(problem, observer),
+        }
+    }
+}
+
+impl Bdf {
+    fn integrate_with<LS: LinearSolver<M>>(
+        &self,
+        problem: &Problem<'_>,
+        observer: &mut dyn Observer,
+    ) -> Outcome {
         let start = Instant::now();
         let s = &self.settings;
         let bail = |status: Status| Outcome {
@@ -177,12 +210,11 @@ impl Integrator for Bdf {
         o.update_jacobian_after_steps = s.update_jacobian_after_steps;
         o.update_rhs_jacobian_after_steps = s.update_rhs_jacobian_after_steps;
 
-        let mut solver = match ode.bdf::<CheckedSparseLu>() {
+        let mut solver = match ode.bdf::<LS>() {
             Ok(solver) => solver,
             Err(e) => return bail(Status::InvalidProblem(e.to_string())),
         };
-        let collect = |solver: &diffsol::Bdf<'_, Equations<'_>, CheckedSparseLu>,
-                       output_seconds: f64| {
+        let collect = |solver: &diffsol::Bdf<'_, Equations<'_>, LS>, output_seconds: f64| {
             let d = solver.get_statistics();
             let eq = &solver.problem().eqn;
             Statistics {
@@ -197,12 +229,12 @@ impl Integrator for Bdf {
                 output_seconds,
             }
         };
-        let info_of = |solver: &diffsol::Bdf<'_, Equations<'_>, CheckedSparseLu>| StopInfo {
+        let info_of = |solver: &diffsol::Bdf<'_, Equations<'_>, LS>| StopInfo {
             t: solver.state().t,
             h: solver.state().h,
             order: solver.order(),
         };
-        let finish = |solver: &diffsol::Bdf<'_, Equations<'_>, CheckedSparseLu>,
+        let finish = |solver: &diffsol::Bdf<'_, Equations<'_>, LS>,
                       status: Status,
                       output_seconds: f64| Outcome {
             status,

@@ -1,0 +1,300 @@
+//! Banded LU with partial pivoting (LAPACK `dgbtf2`/`dgbtrs`) for the Newton matrix.
+//!
+//! levee's Jacobian is block-pentadiagonal with 2×2 blocks: 5 sub- and 5 super-diagonals.
+//! A general sparse LU spends most of its time on bookkeeping for such a matrix; the banded
+//! factorisation costs `n · kl · (kl + ku)` flops with contiguous memory. The bandwidths are
+//! read from the sparsity pattern once; a matrix that is not narrow-banded is still solved
+//! correctly, just not quickly. Failures (zero pivot, non-finite entries) are reported as
+//! errors from the next solve, like [`super::CheckedSparseLu`].
+
+use diffsol::{FaerContext, FaerSparseMat, FaerVec, LaError, Matrix, MatrixCommon, Vector};
+use diffsol_la::error::LinearSolverError;
+use diffsol_la::{LinearOp, LinearSolver};
+
+/// Banded LU factorisation of the Newton matrix.
+#[derive(Default)]
+pub struct BandedLu {
+    a: Option<FaerSparseMat<f64>>,
+    n: usize,
+    kl: usize,
+    ku: usize,
+    /// Column-major band storage with `kl` extra rows for pivoting fill-in.
+    ab: Vec<f64>,
+    ipiv: Vec<usize>,
+    failure: Option<String>,
+}
+
+fn failure(msg: String) -> LaError {
+    LaError::LinearSolverError(LinearSolverError::Other(msg))
+}
+
+impl BandedLu {
+    #[inline]
+    fn ldab(&self) -> usize {
+        2 * self.kl + self.ku + 1
+    }
+
+    /// Index of `A(i, j)` in band storage (valid for `j − kl − ku ≤ i ≤ j + kl`).
+    #[inline]
+    fn idx(&self, i: usize, j: usize) -> usize {
+        j * self.ldab() + self.kl + self.ku + i - j
+    }
+
+    /// Sub- and super-diagonal counts.
+    pub fn bandwidths(&self) -> (usize, usize) {
+        (self.kl, self.ku)
+    }
+
+    fn factor(&mut self) -> Result<(), String> {
+        let (n, kl, ku) = (self.n, self.kl, self.ku);
+        let kv = kl + ku;
+        let mut ju = 0usize;
+        for j in 0..n {
+            let km = kl.min(n - 1 - j);
+            // pivot search in column j
+            let mut jp = 0;
+            let mut best = self.ab[self.idx(j, j)].abs();
+            for i in 1..=km {
+                let v = self.ab[self.idx(j + i, j)].abs();
+                if v > best {
+                    best = v;
+                    jp = i;
+                }
+            }
+            self.ipiv[j] = j + jp;
+            if best == 0.0 || !best.is_finite() {
+                return Err(format!("zero or non-finite pivot in column {j}"));
+            }
+            ju = ju.max((j + ku + jp).min(n - 1));
+            if jp != 0 {
+                for c in j..=ju {
+                    let (p, q) = (self.idx(j + jp, c), self.idx(j, c));
+                    self.ab.swap(p, q);
+                }
+            }
+            let pivot = self.ab[self.idx(j, j)];
+            let inv = 1.0 / pivot;
+            let col = j * self.ldab() + kv;
+            for i in 1..=km {
+                self.ab[col + i] *= inv;
+            }
+            for c in j + 1..=ju {
+                let ujc = self.ab[self.idx(j, c)];
+                if ujc != 0.0 {
+                    let base = c * self.ldab() + kv + j - c; // A(j, c)
+                    for i in 1..=km {
+                        self.ab[base + i] -= self.ab[col + i] * ujc;
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn solve_slice(&self, b: &mut [f64], transpose: bool) {
+        let (n, kl, ku) = (self.n, self.kl, self.ku);
+        let kv = kl + ku;
+        if !transpose {
+            for j in 0..n.saturating_sub(1) {
+                let km = kl.min(n - 1 - j);
+                let l = self.ipiv[j];
+                if l != j {
+                    b.swap(l, j);
+                }
+                let bj = b[j];
+                if bj != 0.0 {
+                    let col = j * self.ldab() + kv;
+                    for i in 1..=km {
+                        b[j + i] -= self.ab[col + i] * bj;
+                    }
+                }
+            }
+            for j in (0..n).rev() {
+                b[j] /= self.ab[self.idx(j, j)];
+                let bj = b[j];
+                if bj != 0.0 {
+                    for i in j.saturating_sub(kv)..j {
+                        b[i] -= self.ab[self.idx(i, j)] * bj;
+                    }
+                }
+            }
+        } else {
+            for j in 0..n {
+                let mut s = b[j];
+                for i in j.saturating_sub(kv)..j {
+                    s -= self.ab[self.idx(i, j)] * b[i];
+                }
+                b[j] = s / self.ab[self.idx(j, j)];
+            }
+            for j in (0..n.saturating_sub(1)).rev() {
+                let km = kl.min(n - 1 - j);
+                let col = j * self.ldab() + kv;
+                let mut s = b[j];
+                for i in 1..=km {
+                    s -= self.ab[col + i] * b[j + i];
+                }
+                b[j] = s;
+                let l = self.ipiv[j];
+                if l != j {
+                    b.swap(l, j);
+                }
+            }
+        }
+    }
+
+    fn solve_impl(&self, x: &mut FaerVec<f64>, transpose: bool) -> Result<(), LaError> {
+        if let Some(msg) = &self.failure {
+            return Err(failure(msg.clone()));
+        }
+        if self.a.is_none() {
+            return Err(failure("LU used before factorisation".into()));
+        }
+        let b = x.inner_mut().col_as_slice_mut(0);
+        self.solve_slice(b, transpose);
+        if b.iter().any(|v| !v.is_finite()) {
+            return Err(failure("linear solve produced a non-finite vector".into()));
+        }
+        Ok(())
+    }
+}
+
+impl LinearSolver<FaerSparseMat<f64>> for BandedLu {
+    fn set_sparsity<
+        C: LinearOp<T = f64, V = FaerVec<f64>, M = FaerSparseMat<f64>, C = FaerContext>,
+    >(
+        &mut self,
+        op: &C,
+    ) {
+        let a =
+            FaerSparseMat::new_from_sparsity(op.nrows(), op.ncols(), op.sparsity(), *op.context());
+        let m = &a.inner()[0];
+        let (mut kl, mut ku) = (0usize, 0usize);
+        for j in 0..m.ncols() {
+            for &i in m.row_idx_of_col_raw(j) {
+                if i > j {
+                    kl = kl.max(i - j);
+                } else {
+                    ku = ku.max(j - i);
+                }
+            }
+        }
+        self.n = m.nrows();
+        self.kl = kl;
+        self.ku = ku;
+        self.ab = vec![0.0; self.ldab() * self.n];
+        self.ipiv = vec![0; self.n];
+        self.failure = None;
+        self.a = Some(a);
+    }
+
+    fn set_linearisation<
+        C: LinearOp<T = f64, V = FaerVec<f64>, M = FaerSparseMat<f64>, C = FaerContext>,
+    >(
+        &mut self,
+        op: &C,
+    ) {
+        let Some(mut a) = self.a.take() else {
+            self.failure = Some("LU used before its sparsity was set".into());
+            return;
+        };
+        op.matrix_inplace(&mut a);
+        self.ab.iter_mut().for_each(|v| *v = 0.0);
+        {
+            let m = &a.inner()[0];
+            let vals = m.val();
+            let col_ptr = m.col_ptr();
+            let rows = m.row_idx();
+            for j in 0..m.ncols() {
+                for k in col_ptr[j]..col_ptr[j + 1] {
+                    let i = rows[k];
+                    let at = self.idx(i, j);
+                    self.ab[at] = vals[k];
+                }
+            }
+        }
+        self.a = Some(a);
+        self.failure = self
+            .factor()
+            .err()
+            .map(|e| format!("banded LU failed (singular Newton matrix?): {e}"));
+    }
+
+    fn solve_in_place(&self, x: &mut FaerVec<f64>) -> Result<(), LaError> {
+        self.solve_impl(x, false)
+    }
+
+    fn solve_transpose_in_place(&self, x: &mut FaerVec<f64>) -> Result<(), LaError> {
+        self.solve_impl(x, true)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A random banded matrix through the factorisation, against a dense product.
+    #[test]
+    fn banded_lu_solves_and_pivots() {
+        let (n, kl, ku) = (23usize, 3usize, 2usize);
+        let mut lu = BandedLu {
+            n,
+            kl,
+            ku,
+            ..Default::default()
+        };
+        lu.ab = vec![0.0; lu.ldab() * n];
+        lu.ipiv = vec![0; n];
+        let mut dense = vec![vec![0.0; n]; n];
+        let mut seed = 12345u64;
+        let mut rnd = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((seed >> 33) as f64 / (1u64 << 31) as f64) - 0.5
+        };
+        for j in 0..n {
+            for i in j.saturating_sub(ku)..=(j + kl).min(n - 1) {
+                // small diagonal: forces pivoting
+                let v = if i == j { 0.01 * rnd() } else { rnd() };
+                dense[i][j] = v;
+                let at = lu.idx(i, j);
+                lu.ab[at] = v;
+            }
+        }
+        lu.factor().unwrap();
+        let x: Vec<f64> = (0..n).map(|i| (i as f64).sin()).collect();
+        for transpose in [false, true] {
+            let mut b: Vec<f64> = (0..n)
+                .map(|i| {
+                    (0..n)
+                        .map(|j| if transpose { dense[j][i] } else { dense[i][j] } * x[j])
+                        .sum()
+                })
+                .collect();
+            lu.solve_slice(&mut b, transpose);
+            let e = b
+                .iter()
+                .zip(&x)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max);
+            assert!(e < 1e-9, "transpose {transpose}: error {e}");
+        }
+        assert!(
+            lu.ipiv.iter().enumerate().any(|(j, &p)| p != j),
+            "no pivoting exercised"
+        );
+    }
+
+    #[test]
+    fn singular_matrix_is_an_error() {
+        let mut lu = BandedLu {
+            n: 3,
+            kl: 1,
+            ku: 1,
+            ..Default::default()
+        };
+        lu.ab = vec![0.0; lu.ldab() * 3];
+        lu.ipiv = vec![0; 3];
+        assert!(lu.factor().is_err());
+    }
+}

@@ -1,0 +1,142 @@
+//! End to end: scene → model → BDF/RK4 → HDF5 → read back.
+
+use levee::output::RunFile;
+use levee::run::{run_scene, solve_in_memory, RunOptions};
+use levee::scene::{Method, Scene};
+use levee_solvers::Status;
+
+fn short_scene(extra: &[&str]) -> Scene {
+    let mut o: Vec<String> = vec![
+        "t_end=0.1".into(),
+        "output.times=[0.01, 0.1]".into(),
+        "output.per_decade=0".into(),
+        "domain.dx=0.02".into(),
+    ];
+    o.extend(extra.iter().map(|s| s.to_string()));
+    Scene::from_toml_str(levee::scene::DEFAULT_SCENE_TOML, &o).expect("valid scene")
+}
+
+fn temp(name: &str) -> std::path::PathBuf {
+    std::env::temp_dir().join(format!("levee-test-{}-{name}.h5", std::process::id()))
+}
+
+/// Issue 2: RK4 and BDF on the same semi-discretisation agree to 1e-4 (max abs, both layers)
+/// at t = 0.1 on Δx = 0.02.
+#[test]
+fn rk4_and_bdf_agree_on_a_short_scene() {
+    let bdf = short_scene(&["solver.rtol=1e-8", "solver.atol=1e-10"]);
+    // RK4 at the largest stable fraction of Δx²/α for this deposit (0.25 diverges in stage 1)
+    let rk4 = short_scene(&["solver.method=\"rk4\"", "solver.rk4_factor=0.1"]);
+    assert_eq!(rk4.solver.method, Method::Rk4);
+    let (_, ob, rb) = solve_in_memory(&bdf).unwrap();
+    let (_, or, rr) = solve_in_memory(&rk4).unwrap();
+    assert_eq!(ob.status, Status::Completed);
+    assert_eq!(or.status, Status::Completed);
+    assert_eq!(rb.times, rr.times);
+    for (yb, yr) in rb.states.iter().zip(&rr.states) {
+        let d = yb
+            .iter()
+            .zip(yr)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        assert!(d <= 1e-4, "max |BDF - RK4| = {d:e}");
+    }
+}
+
+/// A run writes the documented file; `inspect` reads it back; mass of each layer is
+/// conserved to 1e-10 relative.
+#[test]
+fn run_writes_a_file_that_reads_back() {
+    let path = temp("run");
+    let scene = short_scene(&["t_end=1", "output.times=[0.1, 1]", "output.per_decade=2"]);
+    let summary = run_scene(
+        &scene,
+        &RunOptions {
+            output: Some(path.clone()),
+            force: true,
+            ..RunOptions::default()
+        },
+    )
+    .unwrap();
+    assert!(summary.status.is_completed(), "{}", summary.status);
+    let (du, dl) = summary.mass_change();
+    assert!(
+        du.abs() < 1e-10 && dl.abs() < 1e-10,
+        "mass change {du:e} {dl:e}"
+    );
+    let run = RunFile::open(&path).unwrap();
+    assert_eq!(run.status, "complete");
+    assert!(run.has_trajectory);
+    let mut expected = vec![0.0];
+    expected.extend(scene.output_times());
+    assert_eq!(run.times, expected);
+    assert_eq!(run.x.len(), scene.cells());
+    assert_eq!(run.final_t, Some(1.0));
+    let mass_u = &run
+        .diagnostics
+        .iter()
+        .find(|(n, _)| n == "mass_u")
+        .unwrap()
+        .1;
+    let rel = (mass_u[mass_u.len() - 1] - mass_u[0]) / mass_u[0];
+    assert!(rel.abs() < 1e-10);
+    // the stored scene is the resolved scene
+    let back = Scene::from_toml_str(&run.scene_toml, &[]).unwrap();
+    assert_eq!(back, scene);
+    assert!(run.solver.iter().any(|(k, v)| k == "steps" && v != "0"));
+    // refusing to overwrite
+    let again = run_scene(
+        &scene,
+        &RunOptions {
+            output: Some(path.clone()),
+            ..RunOptions::default()
+        },
+    );
+    assert!(again.is_err());
+    let _ = std::fs::remove_file(&path);
+}
+
+/// A scene can switch the trajectory off and keep only diagnostics and the final state.
+#[test]
+fn trajectory_off_keeps_diagnostics_and_final_state() {
+    let path = temp("notraj");
+    let scene = short_scene(&["output.trajectory=false"]);
+    let summary = run_scene(
+        &scene,
+        &RunOptions {
+            output: Some(path.clone()),
+            force: true,
+            ..RunOptions::default()
+        },
+    )
+    .unwrap();
+    assert!(summary.status.is_completed());
+    let run = RunFile::open(&path).unwrap();
+    assert!(!run.has_trajectory);
+    assert_eq!(run.times.len(), 3);
+    assert!(run.final_h_u.is_some());
+    let _ = std::fs::remove_file(&path);
+}
+
+/// Positivity and symmetry of a symmetric deposit through stage 1.
+#[test]
+fn stage_one_stays_positive_and_symmetric() {
+    let scene = short_scene(&[]);
+    let (setup, out, rec) = solve_in_memory(&scene).unwrap();
+    assert!(out.status.is_completed());
+    let n = setup.model.cells();
+    for y in &rec.states {
+        let (hu, hl) = levee::model::TwoLayerModel::unpack(y);
+        assert!(hu.iter().all(|&v| v > 0.0) && hl.iter().all(|&v| v > 0.0));
+        for j in 0..n / 2 {
+            assert!(
+                (hu[j] - hu[n - 1 - j]).abs() < 1e-8,
+                "asymmetric h_u at {j}"
+            );
+            assert!(
+                (hl[j] - hl[n - 1 - j]).abs() < 1e-8,
+                "asymmetric h_l at {j}"
+            );
+        }
+    }
+}
