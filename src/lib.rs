@@ -8,6 +8,10 @@
 //! [`grid`]) → `levee_solvers` (time integrators, physics-free) → [`run`] (scene to file) with
 //! [`scene`] and [`output`] at the edge.
 
+// Numerical kernels index several arrays in lock-step (LAPACK-style loops, stencils), and
+// `!(x > y)` is the deliberate NaN-rejecting form of range checks.
+#![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]
+
 pub mod diagnostics;
 pub mod grid;
 pub mod initial;

@@ -37,7 +37,7 @@ pub const MAX_CELLS: usize = 10_000_000;
 pub const MAX_LOG_OUTPUT_TIMES: usize = 1_000_000;
 
 /// Default grid spacing (paper, Appendix A).
-const DEFAULT_DX: f64 = 0.004;
+const DEFAULT_DX: f64 = 0.008;
 /// Relative tolerance used to merge output times and to compare `dx` with
 /// `2 X / cells`.
 const REL_TOL: f64 = 1e-9;
@@ -158,8 +158,9 @@ pub struct Domain {
     /// In [8, 10000000]; even when `symmetric = true`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub cells: Option<usize>,
-    /// Grid spacing. Default `0.004` (paper, Appendix A), giving `N = 5000`
-    /// for `half_width = 10`. Finite, > 0; if `cells` is also given,
+    /// Grid spacing. Default `0.008` (`N = 2500` for `half_width = 10`): the
+    /// finest grid on which the default scene reaches t = 1e5 in about a minute;
+    /// the paper's 0.004 (Appendix A) is `data/scenes/figure2-paper.toml`. Finite, > 0; if `cells` is also given,
     /// `|2 half_width / cells - dx| <= 1e-9 dx`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub dx: Option<f64>,
@@ -1055,8 +1056,8 @@ mod tests {
         assert_eq!(parsed, Scene::default());
         assert_eq!(Scene::default_scene(), Scene::default());
         Scene::default().validate().expect("default scene is valid");
-        assert_eq!(Scene::default().cells(), 5000);
-        assert!((Scene::default().dx() - 0.004).abs() < 1e-15);
+        assert_eq!(Scene::default().cells(), 2500);
+        assert!((Scene::default().dx() - 0.008).abs() < 1e-15);
         assert_eq!(Scene::default().output_file(), PathBuf::from("figure2.h5"));
     }
 
@@ -1069,11 +1070,13 @@ mod tests {
     fn paper_scene_parses() {
         let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/scenes/figure2-paper.toml");
         let s = Scene::from_file(&path, &[]).expect("figure2-paper.toml");
-        let expected = Scene {
+        let mut expected = Scene {
             name: "figure2-paper".into(),
             ..Scene::default()
         };
+        expected.domain.dx = Some(0.004);
         assert_eq!(s, expected);
+        assert_eq!(s.cells(), 5000);
     }
 
     #[test]
@@ -1235,7 +1238,7 @@ mod tests {
         rejects(&["domain.dx=0"], "domain.dx");
         rejects(&["domain.dx=5"], "domain.dx");
         rejects(&["domain.dx=1e-7"], "domain.dx");
-        rejects(&["domain.cells=4000", "domain.dx=0.004"], "domain.dx");
+        rejects(&["domain.cells=4000", "domain.dx=0.008"], "domain.dx");
         rejects(&["regularisation.film=-1e-5"], "regularisation.film");
         rejects(&["regularisation.delta=0"], "regularisation.delta");
         rejects(&["solver.rtol=0"], "solver.rtol");
@@ -1338,8 +1341,10 @@ mod tests {
         let s = with(&["output.t_min=10", "output.times=[]", "t_end=3"]).unwrap();
         assert_eq!(s.output_times(), vec![3.0]);
         // Unvalidated nonsense does not panic or loop.
-        let mut s = Scene::default();
-        s.t_end = f64::INFINITY;
+        let mut s = Scene {
+            t_end: f64::INFINITY,
+            ..Scene::default()
+        };
         s.output.t_min = f64::NAN;
         let _ = s.output_times();
         s.output.t_min = 1.0;

@@ -1,4 +1,5 @@
 //! The analytic Jacobian against central finite differences of the same right-hand side.
+#![allow(clippy::needless_range_loop)]
 
 use levee::grid::Grid;
 use levee::model::TwoLayerModel;

@@ -10,6 +10,10 @@
 //! * [`Bdf`] — diffsol's variable-order adaptive BDF with a checked sparse LU.
 //! * [`Rk4`] — classical fixed-step explicit Runge–Kutta, the reference of convergence studies.
 
+// Numerical kernels index several arrays in lock-step (LAPACK-style loops, stencils), and
+// `!(x > y)` is the deliberate NaN-rejecting form of range checks.
+#![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]
+
 pub mod bdf;
 pub mod observer;
 pub mod rk4;
