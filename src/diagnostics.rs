@@ -1,20 +1,107 @@
-//! Scalar diagnostics of a state, computed at every output time.
+//! Scalar diagnostics of a state, computed at every output time and written under
+//! `/diagnostics` in the run file.
+//!
+//! Volumes are fractions of the initial deposit volume `V` (film excluded). The crests are
+//! the maxima of the granular thickness `h_l` on either side of the deposit centre; the
+//! pond is the liquid between them.
+//!
+//! * `inside_crests`: liquid between the two crests (film subtracted).
+//! * `below_spill`: the part of that liquid lying below the *lower* crest's height
+//!   `min(h_l(crest_left), h_l(crest_right))` — liquid that can never leave the pond while the
+//!   rigid remnant stands. The pond decays towards this level in stage 4 (paper §3.4), so
+//!   `below_spill` is the late-time trapped fraction of the paper (figs 7, 8a), and the
+//!   `trapped_fraction` diagnostic is defined to be equal to it.
+//! * `outside_crests`: the liquid outside the crests (the two films), film subtracted.
+//! * `liquid_extent`: the largest `|x - centre|` where the liquid exceeds the film by
+//!   [`LIQUID_THRESHOLD`].
+//!
+//! The granular diagnostics are the levee front `x_c` (largest `|x - centre|` where `h_l`
+//! differs from the flat bed by [`DISTURBANCE_THRESHOLD`] times the bed thickness, fig 3d), the
+//! quasi-rigid location `x_f = √(V/μ_s)` of eq. (3.1) (NaN when `μ_s = 0`), and the length
+//! `yielded_length` (𝓛 of fig 5c) of the yielded band below the liquid: the total length, both
+//! sides together, of the cell faces where `|∂H/∂x| > μ_s` and both neighbouring cells carry
+//! liquid above the film.
 
 use crate::grid::Grid;
 
+/// Liquid thicker than the film by this much counts as liquid (liquid extent, yielded band,
+/// domain-end warning).
+pub const LIQUID_THRESHOLD: f64 = 1e-3;
+/// A granular thickness differing from the flat bed by this fraction of the bed thickness
+/// counts as disturbed (levee front, domain-end warning).
+pub const DISTURBANCE_THRESHOLD: f64 = 1e-3;
+/// Liquid or granular disturbance within this many cells of a domain end triggers the
+/// "domain too small" warning.
+pub const EDGE_CELLS: usize = 5;
+
+/// Number of diagnostics.
+pub const N_DIAGNOSTICS: usize = 14;
+
 /// Names, units and meanings of the diagnostics, in the order of [`Diagnostics::values`].
-pub const DIAGNOSTICS: [(&str, &str, &str); 6] = [
+/// The single source of the dataset names, `units` and `long_name` attributes in the file.
+pub const DIAGNOSTICS: [(&str, &str, &str); N_DIAGNOSTICS] = [
     ("mass_u", "L^2", "liquid volume per unit width, sum of h_u dx (film included)"),
     ("mass_l", "L^2", "granular volume per unit width, sum of h_l dx"),
-    ("max_h_l", "L", "maximum granular thickness"),
+    ("max_h_l", "L", "maximum granular thickness (fig 8b)"),
     (
         "trapped_fraction",
         "1",
-        "liquid between the two crests of the granular layer, film excluded, over the initial deposit volume",
+        "late-time trapped fraction of the paper (figs 7, 8a): equal to below_spill",
     ),
     ("min_h_u", "L", "minimum liquid thickness"),
     ("min_h_l", "L", "minimum granular thickness"),
+    (
+        "inside_crests",
+        "1",
+        "liquid between the two granular crests, film excluded, over the deposit volume",
+    ),
+    (
+        "below_spill",
+        "1",
+        "liquid between the crests and below the lower crest's height, film excluded, over the deposit volume",
+    ),
+    (
+        "outside_crests",
+        "1",
+        "liquid outside the two granular crests (the films), film excluded, over the deposit volume",
+    ),
+    (
+        "liquid_extent",
+        "L",
+        "largest |x - centre| where h_u exceeds the film by 1e-3",
+    ),
+    (
+        "x_c",
+        "L",
+        "levee front: largest |x - centre| where |h_l - bed| > 1e-3 bed (fig 3d)",
+    ),
+    (
+        "x_f",
+        "L",
+        "quasi-rigid location sqrt(V / mu_s) of eq. (3.1); NaN when mu_s = 0",
+    ),
+    (
+        "yielded_length",
+        "L",
+        "length of the yielded band below the liquid, |dH/dx| > mu_s, both sides (fig 5c)",
+    ),
+    ("crest_height", "L", "granular thickness at the lower of the two crests"),
 ];
+
+/// What the diagnostics need besides the layers.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DiagnosticParams {
+    /// Centre of the deposit: splits the domain into the two sides of the crests.
+    pub centre: f64,
+    /// Precursor film thickness, subtracted from the liquid.
+    pub film: f64,
+    /// Initial deposit volume `V` (film excluded): the reference of every fraction.
+    pub deposit_volume: f64,
+    /// Yield gradient.
+    pub mu_s: f64,
+    /// Initial (flat) bed thickness.
+    pub bed: f64,
+}
 
 /// Diagnostics of one state.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -22,48 +109,96 @@ pub struct Diagnostics {
     pub mass_u: f64,
     pub mass_l: f64,
     pub max_h_l: f64,
+    /// Equal to `below_spill` (see the module documentation).
     pub trapped_fraction: f64,
     pub min_h_u: f64,
     pub min_h_l: f64,
+    pub inside_crests: f64,
+    pub below_spill: f64,
+    pub outside_crests: f64,
+    pub liquid_extent: f64,
+    pub x_c: f64,
+    pub x_f: f64,
+    pub yielded_length: f64,
+    pub crest_height: f64,
+}
+
+/// Indices of the two crests (maxima of `h_l` left and right of `centre`).
+pub fn crests(grid: &Grid, h_l: &[f64], centre: f64) -> (usize, usize) {
+    let n = grid.cells();
+    let split = grid.x.partition_point(|&x| x < centre);
+    let argmax = |r: std::ops::Range<usize>| {
+        r.clone()
+            .max_by(|&a, &b| h_l[a].total_cmp(&h_l[b]))
+            .unwrap_or(r.start)
+    };
+    let left = argmax(0..split.clamp(1, n));
+    let right = argmax(split.min(n - 1)..n);
+    (left, right)
+}
+
+/// Whether each face `j + 1/2` (between cells `j` and `j + 1`) is yielded below the liquid.
+pub fn yielded_faces(grid: &Grid, h_u: &[f64], h_l: &[f64], p: &DiagnosticParams) -> Vec<bool> {
+    let liquid = |j: usize| h_u[j] - p.film > LIQUID_THRESHOLD;
+    (0..grid.cells().saturating_sub(1))
+        .map(|j| {
+            let slope = (h_u[j + 1] + h_l[j + 1] - h_u[j] - h_l[j]) / grid.dx;
+            slope.abs() > p.mu_s && liquid(j) && liquid(j + 1)
+        })
+        .collect()
 }
 
 impl Diagnostics {
-    /// Compute from the layers. `centre` splits the domain into the two sides whose granular
-    /// crests (maxima of `h_l`) bound the pond; `film` is subtracted from the liquid between
-    /// them; `deposit_volume` normalises.
-    pub fn compute(
-        grid: &Grid,
-        h_u: &[f64],
-        h_l: &[f64],
-        centre: f64,
-        film: f64,
-        deposit_volume: f64,
-    ) -> Self {
-        let split = grid.x.partition_point(|&x| x < centre);
-        let argmax = |r: std::ops::Range<usize>| {
-            r.clone()
-                .max_by(|&a, &b| h_l[a].total_cmp(&h_l[b]))
-                .unwrap_or(r.start)
-        };
+    /// Compute from the layers.
+    pub fn compute(grid: &Grid, h_u: &[f64], h_l: &[f64], p: &DiagnosticParams) -> Self {
         let n = grid.cells();
-        let left = argmax(0..split.max(1));
-        let right = argmax(split.min(n - 1)..n);
-        let trapped: f64 = (left..=right)
-            .map(|j| (h_u[j] - film).max(0.0))
-            .sum::<f64>()
-            * grid.dx;
+        let (left, right) = crests(grid, h_l, p.centre);
+        let spill = h_l[left].min(h_l[right]);
+        let (mut inside, mut below, mut outside) = (0.0, 0.0, 0.0);
+        for j in 0..n {
+            let liquid = (h_u[j] - p.film).max(0.0);
+            if (left..=right).contains(&j) {
+                inside += liquid;
+                below += (spill - h_l[j]).clamp(0.0, liquid);
+            } else {
+                outside += liquid;
+            }
+        }
+        let scale = grid.dx / p.deposit_volume;
+        let extent = |mask: &dyn Fn(usize) -> bool| {
+            (0..n)
+                .filter(|&j| mask(j))
+                .map(|j| (grid.x[j] - p.centre).abs())
+                .fold(0.0, f64::max)
+        };
+        let liquid_extent = extent(&|j| h_u[j] - p.film > LIQUID_THRESHOLD);
+        let x_c = extent(&|j| (h_l[j] - p.bed).abs() > DISTURBANCE_THRESHOLD * p.bed);
+        let yielded = yielded_faces(grid, h_u, h_l, p);
+        let x_f = if p.mu_s > 0.0 {
+            (p.deposit_volume / p.mu_s).sqrt()
+        } else {
+            f64::NAN
+        };
         Diagnostics {
             mass_u: grid.integrate(h_u),
             mass_l: grid.integrate(h_l),
             max_h_l: h_l.iter().copied().fold(f64::NEG_INFINITY, f64::max),
-            trapped_fraction: trapped / deposit_volume,
+            trapped_fraction: below * scale,
             min_h_u: h_u.iter().copied().fold(f64::INFINITY, f64::min),
             min_h_l: h_l.iter().copied().fold(f64::INFINITY, f64::min),
+            inside_crests: inside * scale,
+            below_spill: below * scale,
+            outside_crests: outside * scale,
+            liquid_extent,
+            x_c,
+            x_f,
+            yielded_length: yielded.iter().filter(|&&y| y).count() as f64 * grid.dx,
+            crest_height: spill,
         }
     }
 
     /// Values in the order of [`DIAGNOSTICS`].
-    pub fn values(&self) -> [f64; 6] {
+    pub fn values(&self) -> [f64; N_DIAGNOSTICS] {
         [
             self.mass_u,
             self.mass_l,
@@ -71,6 +206,38 @@ impl Diagnostics {
             self.trapped_fraction,
             self.min_h_u,
             self.min_h_l,
+            self.inside_crests,
+            self.below_spill,
+            self.outside_crests,
+            self.liquid_extent,
+            self.x_c,
+            self.x_f,
+            self.yielded_length,
+            self.crest_height,
         ]
     }
+}
+
+/// Why the domain may be too small for a state: liquid or disturbed grains within
+/// [`EDGE_CELLS`] cells of an end. `None` when both ends are quiet.
+pub fn edge_warning(h_u: &[f64], h_l: &[f64], p: &DiagnosticParams) -> Option<String> {
+    let n = h_u.len();
+    let k = EDGE_CELLS.min(n);
+    let ends = (0..k).chain(n - k..n);
+    let mut what = Vec::new();
+    if ends.clone().any(|j| h_u[j] - p.film > LIQUID_THRESHOLD) {
+        what.push("liquid");
+    }
+    if ends
+        .clone()
+        .any(|j| (h_l[j] - p.bed).abs() > DISTURBANCE_THRESHOLD * p.bed)
+    {
+        what.push("granular motion");
+    }
+    (!what.is_empty()).then(|| {
+        format!(
+            "{} within {EDGE_CELLS} cells of a domain end: the domain is too small (increase domain.half_width)",
+            what.join(" and ")
+        )
+    })
 }

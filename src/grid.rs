@@ -18,6 +18,15 @@ impl Grid {
         Grid { half_width, dx, x }
     }
 
+    /// The cells with `x > 0` (for mirror-symmetric solves); needs an even number of cells.
+    pub fn right_half(&self) -> Grid {
+        Grid {
+            half_width: self.half_width,
+            dx: self.dx,
+            x: self.x[self.cells() / 2..].to_vec(),
+        }
+    }
+
     pub fn cells(&self) -> usize {
         self.x.len()
     }

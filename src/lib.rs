@@ -12,11 +12,20 @@
 // `!(x > y)` is the deliberate NaN-rejecting form of range checks.
 #![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]
 
+pub mod bench;
+pub mod checkpoint;
 pub mod diagnostics;
+pub mod dimensional;
+pub mod extreme;
+pub mod figures;
 pub mod grid;
 pub mod initial;
 pub mod model;
 pub mod output;
 pub mod physics;
+pub mod plot;
 pub mod run;
 pub mod scene;
+pub mod stages;
+pub mod sweep;
+pub mod validation;

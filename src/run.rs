@@ -1,6 +1,6 @@
 //! A run: scene → model → integrator → HDF5 file, and the summary the CLI prints.
 
-use crate::diagnostics::{Diagnostics, DIAGNOSTICS};
+use crate::diagnostics::{edge_warning, DiagnosticParams, Diagnostics, DIAGNOSTICS};
 use crate::grid::Grid;
 use crate::initial::{initial_state, InitialState};
 use crate::model::TwoLayerModel;
@@ -42,6 +42,12 @@ pub struct RunSummary {
     pub last: Diagnostics,
     pub outputs_written: usize,
     pub deposit_volume: f64,
+    /// Warnings (also stored as the root attribute `warnings`), e.g. domain too small.
+    pub warnings: Vec<String>,
+    /// Stage transitions detected from `max h_l` at the output times.
+    pub stages: crate::stages::Stages,
+    /// Derived physical quantities (dimensional mode).
+    pub physical: Option<crate::dimensional::Derived>,
 }
 
 impl RunSummary {
@@ -67,6 +73,22 @@ impl RunSummary {
             "  mass change: liquid {du:+.3e}, grains {dl:+.3e} (relative)\n  trapped fraction {:.4}; max h_l {:.5}; min h_u {:.3e}; min h_l {:.3e}\n",
             self.last.trapped_fraction, self.last.max_h_l, self.last.min_h_u, self.last.min_h_l
         );
+        out += &format!(
+            "  inside crests {:.4}, outside {:.4}; x_c {:.4}, x_f {:.4}, yielded length {:.4}, liquid extent {:.4}\n  {}\n",
+            self.last.inside_crests,
+            self.last.outside_crests,
+            self.last.x_c,
+            self.last.x_f,
+            self.last.yielded_length,
+            self.last.liquid_extent,
+            self.stages.describe()
+        );
+        if let Some(p) = &self.physical {
+            out += &p.describe(f64::NAN, self.t_reached);
+        }
+        for w in &self.warnings {
+            out += &format!("  warning: {w}\n");
+        }
         out += &format!(
             "  {}: {} steps, {} rejected, {} Newton iterations ({} failures), {} LU, {} Jacobians, {} RHS; {:.2} s solver + {:.2} s output\n",
             self.method,
@@ -96,9 +118,19 @@ pub enum RunError {
 }
 
 /// The pieces of a run built from a scene, before integration.
+///
+/// With `domain.mirror` the model is solved on `x > 0` only (`model.grid`), while `grid`,
+/// `initial`, files and diagnostics always cover the whole domain: states handed to observers
+/// by [`run_scene`] and [`solve_in_memory`] are whole-domain ([`Setup::expand`]).
 pub struct Setup {
+    /// The semi-discrete system actually integrated.
     pub model: TwoLayerModel,
+    /// Initial state on the whole domain.
     pub initial: InitialState,
+    /// The whole-domain grid (equal to `model.grid` unless mirrored).
+    pub grid: Grid,
+    /// Solving the right half with a mirror condition at `x = 0`.
+    pub mirror: bool,
 }
 
 impl Setup {
@@ -109,6 +141,12 @@ impl Setup {
             .map_err(|e| RunError::Input(e.to_string()))?;
         let grid = Grid::new(scene.domain.half_width, scene.cells());
         let initial = initial_state(scene, &grid).map_err(RunError::Input)?;
+        let mirror = scene.domain.mirror;
+        let model_grid = if mirror {
+            grid.right_half()
+        } else {
+            grid.clone()
+        };
         let flux = FluxParams {
             yield_fn: YieldFunction {
                 mu_s: scene.physics.mu_s,
@@ -116,40 +154,86 @@ impl Setup {
             },
             alpha: scene.physics.alpha,
             dx: grid.dx,
+            limiter: Default::default(),
         };
         Ok(Setup {
-            model: TwoLayerModel::new(grid, flux),
+            model: TwoLayerModel::new(model_grid, flux),
             initial,
+            grid,
+            mirror,
         })
     }
 
-    /// Initial state vector.
+    /// Initial state vector of the model (the right half when mirrored).
     pub fn y0(&self) -> Vec<f64> {
-        TwoLayerModel::pack(&self.initial.h_u, &self.initial.h_l)
+        let skip = self.grid.cells() - self.model.cells();
+        TwoLayerModel::pack(&self.initial.h_u[skip..], &self.initial.h_l[skip..])
     }
 
-    /// Diagnostics of a state vector.
+    /// A model state as a whole-domain state (mirrored copy of the right half).
+    pub fn expand(&self, y: &[f64]) -> Vec<f64> {
+        if !self.mirror {
+            return y.to_vec();
+        }
+        let mut full = Vec::with_capacity(2 * y.len());
+        for c in (0..y.len() / 2).rev() {
+            full.extend_from_slice(&y[2 * c..2 * c + 2]);
+        }
+        full.extend_from_slice(y);
+        full
+    }
+
+    /// What the diagnostics need besides the layers.
+    pub fn diagnostic_params(&self, scene: &Scene) -> DiagnosticParams {
+        DiagnosticParams {
+            centre: scene.deposit.centre,
+            film: scene.regularisation.film,
+            deposit_volume: self.initial.deposit_volume,
+            mu_s: scene.physics.mu_s,
+            bed: scene.bed.thickness,
+        }
+    }
+
+    /// Diagnostics of a whole-domain state vector.
     pub fn diagnostics(&self, scene: &Scene, y: &[f64]) -> Diagnostics {
         let (h_u, h_l) = TwoLayerModel::unpack(y);
-        Diagnostics::compute(
-            &self.model.grid,
-            &h_u,
-            &h_l,
-            scene.deposit.centre,
-            scene.regularisation.film,
-            self.initial.deposit_volume,
-        )
+        Diagnostics::compute(&self.grid, &h_u, &h_l, &self.diagnostic_params(scene))
+    }
+}
+
+/// Hands whole-domain states to an inner observer (see [`Setup::expand`]).
+pub struct Expand<'a, O: Observer + ?Sized> {
+    pub setup: &'a Setup,
+    pub inner: &'a mut O,
+}
+
+impl<O: Observer + ?Sized> Observer for Expand<'_, O> {
+    fn output(&mut self, t: f64, y: &[f64]) -> Result<(), String> {
+        if self.setup.mirror {
+            self.inner.output(t, &self.setup.expand(y))
+        } else {
+            self.inner.output(t, y)
+        }
+    }
+    fn step(&mut self, t: f64, h: f64, y: &[f64], stats: &Statistics) -> ControlFlow<()> {
+        self.inner.step(t, h, y, stats)
     }
 }
 
 /// The integrator a scene asks for.
 pub fn integrator(scene: &Scene, dx: f64) -> Box<dyn Integrator> {
+    integrator_with_h0(scene, dx, None)
+}
+
+/// The integrator a scene asks for, BDF starting with step `h0` if given (resume).
+pub fn integrator_with_h0(scene: &Scene, dx: f64, h0: Option<f64>) -> Box<dyn Integrator> {
     let s = &scene.solver;
     match s.method {
         Method::Bdf => Box::new(Bdf::new(BdfSettings {
             rtol: s.rtol,
             atol: s.atol,
             max_steps: s.max_steps as u64,
+            h0,
             ..BdfSettings::default()
         })),
         Method::Rk4 => {
@@ -169,14 +253,27 @@ struct FileObserver<'a> {
     bar: Option<indicatif::ProgressBar>,
     last: Diagnostics,
     log_span: (f64, f64),
+    /// First "domain too small" warning: (t, message).
+    edge: Option<(f64, String)>,
+    /// `(t, max h_l)` at the output times, for the stage detection.
+    max_h_l: Vec<(f64, f64)>,
+    /// Checkpoints of the full state (issue 5).
+    checkpoint: crate::checkpoint::Checkpointer,
 }
 
 impl FileObserver<'_> {
+    /// Append a row from a model state.
     fn write(&mut self, t: f64, y: &[f64]) -> Result<(), OutputError> {
-        let (h_u, h_l) = TwoLayerModel::unpack(y);
-        let d = self.setup.diagnostics(self.scene, y);
+        let y = self.setup.expand(y);
+        let (h_u, h_l) = TwoLayerModel::unpack(&y);
+        let d = self.setup.diagnostics(self.scene, &y);
         self.writer.append(t, &h_u, &h_l, &d.values())?;
         self.writer.write_final_state(t, &h_u, &h_l)?;
+        if self.edge.is_none() {
+            let p = self.setup.diagnostic_params(self.scene);
+            self.edge = edge_warning(&h_u, &h_l, &p).map(|w| (t, w));
+        }
+        self.max_h_l.push((t, d.max_h_l));
         self.last = d;
         Ok(())
     }
@@ -187,7 +284,11 @@ impl Observer for FileObserver<'_> {
         self.write(t, y).map_err(|e| e.to_string())
     }
 
-    fn step(&mut self, t: f64, h: f64, _y: &[f64], stats: &Statistics) -> ControlFlow<()> {
+    fn step(&mut self, t: f64, h: f64, y: &[f64], stats: &Statistics) -> ControlFlow<()> {
+        if self.checkpoint.due(stats.steps) {
+            self.checkpoint
+                .write(self.writer, self.setup, t, h, y, stats);
+        }
         if let Some(bar) = &self.bar {
             let (lo, hi) = self.log_span;
             let frac = ((t.max(1e-300).log10() - lo) / (hi - lo)).clamp(0.0, 1.0);
@@ -208,15 +309,23 @@ impl Observer for FileObserver<'_> {
 
 /// Status text stored in the file.
 pub fn status_text(status: &Status) -> String {
-    match status {
-        Status::Completed => "complete".into(),
-        Status::Interrupted(_) => format!("interrupted: {status}"),
-        other => format!("failed: {other}"),
-    }
+    // `Display` already reads `complete`, `interrupted: <why>; reached t = …` or
+    // `failed: <why>; reached t = …, last step size …, order …`.
+    status.to_string()
 }
 
 /// Run a scene to its end time (or until it fails or is interrupted), writing its file.
 pub fn run_scene(scene: &Scene, opts: &RunOptions) -> Result<RunSummary, RunError> {
+    run_scene_from(scene, opts, None)
+}
+
+/// [`run_scene`], or with `resume` the continuation of an earlier run of the same scene from
+/// its checkpoint, appending to its file (see [`crate::checkpoint`]).
+pub fn run_scene_from(
+    scene: &Scene,
+    opts: &RunOptions,
+    resume: Option<&crate::checkpoint::ResumePoint>,
+) -> Result<RunSummary, RunError> {
     let setup = Setup::new(scene)?;
     let path = opts.output.clone().unwrap_or_else(|| scene.output_file());
     let names: Vec<DiagnosticSpec> = DIAGNOSTICS
@@ -228,19 +337,39 @@ pub fn run_scene(scene: &Scene, opts: &RunOptions) -> Result<RunSummary, RunErro
         })
         .collect();
     let scene_toml = scene.to_toml();
-    let mut writer = RunWriter::create(&RunFileSpec {
-        path: &path,
-        force: opts.force,
-        scene_toml: &scene_toml,
-        x: &setup.model.grid.x,
-        dx: setup.model.grid.dx,
-        trajectory: scene.output.trajectory,
-        diagnostics: &names,
-    })?;
+    let mut writer = match resume {
+        None => RunWriter::create(&RunFileSpec {
+            path: &path,
+            force: opts.force,
+            scene_toml: &scene_toml,
+            x: &setup.grid.x,
+            dx: setup.grid.dx,
+            trajectory: scene.output.trajectory,
+            diagnostics: &names,
+        })?,
+        Some(_) => RunWriter::open_append(&path)?,
+    };
     let y0 = setup.y0();
-    let initial = setup.diagnostics(scene, &y0);
-    let times = scene.output_times();
-    let integ = integrator(scene, setup.model.grid.dx);
+    let initial = setup.diagnostics(scene, &setup.expand(&y0));
+    let mut times = scene.output_times();
+    let (t0, start) = match resume {
+        None => (0.0, y0.clone()),
+        Some(r) => {
+            let after = r.last_row_t.unwrap_or(r.t).max(r.t);
+            times.retain(|&t| t > after);
+            let note = format!(
+                "resumed from the checkpoint at t = {:e} ({} steps so far) on {}",
+                r.t,
+                r.baseline.steps,
+                chrono::Utc::now().to_rfc3339_opts(chrono::SecondsFormat::Secs, true)
+            );
+            writer.set_status("running")?;
+            writer.set_root_attr_str("resumed", &note)?;
+            (r.t, crate::checkpoint::restrict(&setup, &r.y))
+        }
+    };
+    let baseline = resume.map(|r| r.baseline).unwrap_or_default();
+    let integ = integrator_with_h0(scene, setup.model.grid.dx, resume.and_then(|r| r.h));
     writer.set_solver_attr_str("method", integ.name())?;
     writer.set_solver_attr_f64("rtol", scene.solver.rtol)?;
     writer.set_solver_attr_f64("atol", scene.solver.atol)?;
@@ -266,14 +395,19 @@ pub fn run_scene(scene: &Scene, opts: &RunOptions) -> Result<RunSummary, RunErro
         bar,
         last: initial,
         log_span: (t_lo.log10(), scene.t_end.log10().max(t_lo.log10() + 1e-12)),
+        edge: None,
+        max_h_l: Vec::new(),
+        checkpoint: crate::checkpoint::Checkpointer::new(scene, baseline),
     };
-    obs.write(0.0, &y0)?;
+    if resume.is_none() {
+        obs.write(0.0, &y0)?;
+    }
     let clock = Instant::now();
     let outcome: Outcome = integ.integrate(
         &Problem {
             system: &setup.model,
-            y0: &y0,
-            t0: 0.0,
+            y0: &start,
+            t0,
             t_end: scene.t_end,
             output_times: &times,
         },
@@ -283,16 +417,36 @@ pub fn run_scene(scene: &Scene, opts: &RunOptions) -> Result<RunSummary, RunErro
         bar.finish_and_clear();
     }
     let last = obs.last;
+    let mut warnings: Vec<String> = obs
+        .edge
+        .take()
+        .map(|(t, w)| format!("from t = {t:.4e}: {w}"))
+        .into_iter()
+        .collect();
+    if let Some(e) = obs.checkpoint.error.take() {
+        warnings.push(format!("writing a checkpoint failed: {e}"));
+    }
+    let (ts, ms): (Vec<f64>, Vec<f64>) = obs.max_h_l.iter().copied().unzip();
+    let stages = crate::stages::detect(&ts, &ms);
     let _ = clock;
     // the latest full state, whatever happened
-    let (h_u, h_l) = TwoLayerModel::unpack(&outcome.y);
+    let (h_u, h_l) = TwoLayerModel::unpack(&setup.expand(&outcome.y));
     writer.write_final_state(outcome.t, &h_u, &h_l)?;
-    let stats = outcome.stats;
+    // ... and a last checkpoint of it, with the step size and statistics reached
+    let stats = crate::checkpoint::add_stats(&baseline, &outcome.stats);
+    let stop_h = outcome.status.info().map_or(f64::NAN, |i| i.h);
+    let mut cp_attrs = crate::checkpoint::stats_attrs(&stats);
+    cp_attrs.push(("rows", writer.rows() as f64));
+    writer.write_checkpoint(outcome.t, stop_h, &h_u, &h_l, &cp_attrs)?;
     for (name, v) in stats.named_counts() {
         writer.set_solver_attr_u64(name, v)?;
     }
     writer.set_solver_attr_f64("wall_seconds", stats.wall_seconds)?;
     writer.set_solver_attr_f64("output_seconds", stats.output_seconds)?;
+    writer.set_solver_attr_f64("rhs_seconds", stats.rhs_seconds)?;
+    writer.set_solver_attr_f64("jacobian_seconds", stats.jacobian_seconds)?;
+    writer.set_solver_attr_f64("lu_seconds", stats.lu_seconds)?;
+    writer.set_solver_attr_f64("solve_seconds", stats.solve_seconds)?;
     writer.set_solver_attr_str("status", outcome.status.tag())?;
     if let Some(info) = outcome.status.info() {
         writer.set_solver_attr_f64("stop_t", info.t)?;
@@ -300,6 +454,26 @@ pub fn run_scene(scene: &Scene, opts: &RunOptions) -> Result<RunSummary, RunErro
         writer.set_solver_attr_u64("stop_order", info.order as u64)?;
     }
     writer.set_status(&status_text(&outcome.status))?;
+    writer.set_root_attr_str("warnings", &warnings.join("\n"))?;
+    for (name, t) in stages.named() {
+        writer.set_solver_attr_f64(&format!("stage_{name}"), t)?;
+    }
+    let rows = writer.rows();
+    drop(writer);
+    let physical = scene.physical.as_ref().map(|p| {
+        let mut d = p.derive();
+        d.deposit_height
+            .get_or_insert(scene.deposit.height * d.length);
+        d
+    });
+    if let Some(d) = &physical {
+        d.write(&path).map_err(|e| {
+            RunError::Output(OutputError::invalid(
+                &path,
+                format!("cannot write /physical: {e}"),
+            ))
+        })?;
+    }
     Ok(RunSummary {
         path: path.clone(),
         status: outcome.status,
@@ -308,13 +482,16 @@ pub fn run_scene(scene: &Scene, opts: &RunOptions) -> Result<RunSummary, RunErro
         t_reached: outcome.t,
         initial,
         last,
-        outputs_written: writer.rows(),
+        outputs_written: rows,
         deposit_volume: setup.initial.deposit_volume,
+        warnings,
+        stages,
+        physical,
     })
 }
 
 /// Run a scene in memory (no file), returning the outcome and the states at the output times
-/// (tests, convergence studies).
+/// (tests, convergence studies). States and `outcome.y` are whole-domain.
 pub fn solve_in_memory(
     scene: &Scene,
 ) -> Result<(Setup, Outcome, levee_solvers::Recorder), RunError> {
@@ -323,7 +500,7 @@ pub fn solve_in_memory(
     let times = scene.output_times();
     let integ = integrator(scene, setup.model.grid.dx);
     let mut rec = levee_solvers::Recorder::default();
-    let outcome = integ.integrate(
+    let mut outcome = integ.integrate(
         &Problem {
             system: &setup.model,
             y0: &y0,
@@ -331,8 +508,12 @@ pub fn solve_in_memory(
             t_end: scene.t_end,
             output_times: &times,
         },
-        &mut rec,
+        &mut Expand {
+            setup: &setup,
+            inner: &mut rec,
+        },
     );
+    outcome.y = setup.expand(&outcome.y);
     Ok((setup, outcome, rec))
 }
 

@@ -71,6 +71,15 @@ pub struct Scene {
     pub solver: SolverSettings,
     /// `[output]`: what is written, and when.
     pub output: Output,
+    /// `[physical]`: optional physical parameters in SI units (dimensional mode); when
+    /// present, `physics.alpha` (and the deposit size, if given in metres) are derived from
+    /// them. See [`crate::dimensional`].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub physical: Option<crate::dimensional::Physical>,
+    /// `[sweep]`: optional parameter sweep run by `levee sweep`; ignored by `levee run`.
+    /// See [`crate::sweep`].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sweep: Option<crate::sweep::Sweep>,
 }
 
 /// `[physics]`: the dimensionless parameters `mu_s` and `alpha` (paper §2).
@@ -168,6 +177,11 @@ pub struct Domain {
     /// (no grid point at `x = 0`; paper, Appendix A). Requires an even
     /// number of cells. Default `true`.
     pub symmetric: bool,
+    /// Solve only `x > 0` with a mirror (zero-flux) condition at `x = 0`, for
+    /// deposits symmetric about 0: half the unknowns, same results. Output
+    /// files still hold the whole domain. Default `false`. Needs
+    /// `symmetric = true`, `deposit.centre = 0` and no `deposit.profile`.
+    pub mirror: bool,
 }
 
 /// `[regularisation]`: the two regularisations of Appendix A.
@@ -245,6 +259,16 @@ pub struct Output {
     /// Whether to also record the trajectory of scalar diagnostics at every
     /// solver step (not only at the output times). Default `true`.
     pub trajectory: bool,
+    /// Write a checkpoint of the full solver state (state, time, step size and
+    /// statistics: the `/checkpoint` group of the output file, overwritten in
+    /// place) at least every this many accepted steps; `0` leaves only
+    /// `checkpoint_seconds`. `levee resume FILE` restarts from it. Default
+    /// `500`. An integer >= 0.
+    pub checkpoint_steps: usize,
+    /// ... and at least every this many seconds of wall time. Default `30`.
+    /// Finite, > 0.
+    #[serde(deserialize_with = "de_f64")]
+    pub checkpoint_seconds: f64,
 }
 
 // ---------------------------------------------------------------------------
@@ -263,6 +287,8 @@ impl Default for Scene {
             regularisation: Regularisation::default(),
             solver: SolverSettings::default(),
             output: Output::default(),
+            physical: None,
+            sweep: None,
         }
     }
 }
@@ -301,6 +327,7 @@ impl Default for Domain {
             cells: None,
             dx: Some(DEFAULT_DX),
             symmetric: true,
+            mirror: false,
         }
     }
 }
@@ -334,6 +361,8 @@ impl Default for Output {
             per_decade: 10,
             t_min: 0.01,
             trajectory: true,
+            checkpoint_steps: 500,
+            checkpoint_seconds: 30.0,
         }
     }
 }
@@ -352,6 +381,7 @@ struct DomainToml {
     cells: Option<usize>,
     dx: Option<Num>,
     symmetric: Option<bool>,
+    mirror: Option<bool>,
 }
 
 impl From<DomainToml> for Domain {
@@ -367,6 +397,7 @@ impl From<DomainToml> for Domain {
             cells: raw.cells,
             dx,
             symmetric: raw.symmetric.unwrap_or(default.symmetric),
+            mirror: raw.mirror.unwrap_or(default.mirror),
         }
     }
 }
@@ -418,7 +449,10 @@ const KNOWN_KEYS: &[(&str, &[&str])] = &[
         "deposit",
         &["shape", "height", "half_width", "centre", "profile"],
     ),
-    ("domain", &["half_width", "cells", "dx", "symmetric"]),
+    (
+        "domain",
+        &["half_width", "cells", "dx", "symmetric", "mirror"],
+    ),
     ("regularisation", &["film", "delta"]),
     (
         "solver",
@@ -426,8 +460,18 @@ const KNOWN_KEYS: &[(&str, &[&str])] = &[
     ),
     (
         "output",
-        &["file", "times", "per_decade", "t_min", "trajectory"],
+        &[
+            "file",
+            "times",
+            "per_decade",
+            "t_min",
+            "trajectory",
+            "checkpoint_steps",
+            "checkpoint_seconds",
+        ],
     ),
+    ("physical", crate::dimensional::PHYSICAL_KEYS),
+    ("sweep", crate::sweep::SWEEP_KEYS),
 ];
 
 fn section_keys(section: &str) -> Option<&'static [&'static str]> {
@@ -555,6 +599,123 @@ fn override_error(spec: &str, reason: impl Into<String>) -> SceneError {
     }
 }
 
+/// The allowed values of each key, for the messages of type errors (range
+/// errors carry their own): `(section, key, rule)`, `""` for the top level.
+const KEY_RULES: &[(&str, &str, &str)] = &[
+    (
+        "",
+        "name",
+        "a non-empty string of the characters A-Z a-z 0-9 _ . -",
+    ),
+    ("", "t_end", "a finite number > 0"),
+    ("physics", "mu_s", "a finite number >= 0"),
+    ("physics", "alpha", "a finite number > 0"),
+    ("bed", "thickness", "a finite number > 0"),
+    (
+        "deposit",
+        "shape",
+        "one of \"triangle\", \"quartic\", \"parabola\"",
+    ),
+    ("deposit", "height", "a finite number > 0"),
+    ("deposit", "half_width", "a finite number > 0"),
+    ("deposit", "centre", "a finite number"),
+    (
+        "deposit",
+        "profile",
+        "the path of a readable CSV file of rows `x, h_u`",
+    ),
+    ("domain", "half_width", "a finite number > 0"),
+    (
+        "domain",
+        "cells",
+        "an integer in [8, 10000000], even when domain.symmetric = true",
+    ),
+    (
+        "domain",
+        "dx",
+        "a finite number > 0 giving 2 * domain.half_width / dx cells in [8, 10000000]",
+    ),
+    ("domain", "symmetric", "true or false"),
+    ("domain", "mirror", "true or false"),
+    ("regularisation", "film", "a finite number >= 0"),
+    ("regularisation", "delta", "a finite number > 0"),
+    ("solver", "method", "\"bdf\" or \"rk4\""),
+    ("solver", "rtol", "a finite number in (0, 1)"),
+    ("solver", "atol", "a finite number > 0"),
+    ("solver", "rk4_factor", "a finite number > 0"),
+    ("solver", "max_steps", "an integer >= 1"),
+    ("output", "file", "a non-empty path"),
+    (
+        "output",
+        "times",
+        "an array of finite numbers in (0, t_end], strictly increasing",
+    ),
+    ("output", "per_decade", "an integer >= 0"),
+    ("output", "t_min", "a finite number > 0"),
+    ("output", "trajectory", "true or false"),
+    ("output", "checkpoint_steps", "an integer >= 0"),
+    ("output", "checkpoint_seconds", "a finite number > 0"),
+];
+
+/// `"\n(<field> must be <rule>)"` for a key of [`KEY_RULES`], or for a section
+/// (`key` empty) the list of its keys.
+fn rule_hint(section: &str, key: &str) -> Option<String> {
+    if key.is_empty() || (section.is_empty() && section_keys(key).is_some()) {
+        let name = if key.is_empty() { section } else { key };
+        let keys = section_keys(name)?;
+        return Some(format!(
+            "\n({name} must be a table [{name}] with the keys {})",
+            keys.join(", ")
+        ));
+    }
+    let (_, _, rule) = KEY_RULES
+        .iter()
+        .find(|(s, k, _)| *s == section && *k == key)?;
+    let field = if section.is_empty() {
+        key.to_string()
+    } else {
+        format!("{section}.{key}")
+    };
+    Some(format!("\n({field} must be {rule})"))
+}
+
+/// The `(section, key)` assigned on the line holding byte `pos` of a TOML text
+/// (or on the nearest line above with an `=`, for multi-line arrays); `key` is
+/// empty for a table header. A heuristic for error messages only.
+fn key_at(text: &str, pos: usize) -> Option<(String, String)> {
+    let pos = pos.min(text.len());
+    let line_no = text.get(..pos)?.matches('\n').count();
+    let lines: Vec<&str> = text.lines().collect();
+    let header = |l: &str| {
+        let l = l.trim();
+        l.starts_with('[').then(|| {
+            l.trim_start_matches('[')
+                .split(']')
+                .next()
+                .unwrap_or("")
+                .trim()
+                .trim_matches('"')
+                .to_string()
+        })
+    };
+    let here = lines.get(line_no)?;
+    if let Some(h) = header(here) {
+        return Some((h, String::new()));
+    }
+    let assign = (0..=line_no)
+        .rev()
+        .find(|&i| header(lines[i]).is_none() && lines[i].contains('='))?;
+    let section = (0..assign)
+        .rev()
+        .find_map(|i| header(lines[i]))
+        .unwrap_or_default();
+    let key = lines[assign].split('=').next()?.trim().trim_matches('"');
+    match key.split_once('.') {
+        Some((s, k)) if section.is_empty() => Some((s.trim().into(), k.trim().into())),
+        _ => Some((section, key.to_string())),
+    }
+}
+
 /// A multi-line deserialiser message joined into one line.
 fn one_line(message: &str) -> String {
     message.split_whitespace().collect::<Vec<_>>().join(" ")
@@ -667,7 +828,8 @@ impl Scene {
     /// or `key=value`) and validates the result. A relative `deposit.profile`
     /// is taken relative to the current directory.
     pub fn from_toml_str(text: &str, overrides: &[String]) -> Result<Scene, SceneError> {
-        let (scene, _) = Self::parse(text, "<scene>", overrides)?;
+        let (mut scene, _) = Self::parse(text, "<scene>", overrides)?;
+        scene.apply_physical();
         scene.validate()?;
         Ok(scene)
     }
@@ -691,8 +853,27 @@ impl Scene {
                 }
             }
         }
+        scene.apply_physical();
         scene.validate()?;
         Ok(scene)
+    }
+
+    /// Dimensional mode: replace `physics.alpha` (and the deposit size given in metres, with
+    /// `bed.thickness = 1`) by the values derived from `[physical]`, if present and valid.
+    pub fn apply_physical(&mut self) {
+        let Some(p) = &self.physical else { return };
+        if p.check().is_err() {
+            return; // reported by validate()
+        }
+        let d = p.derive();
+        self.physics.alpha = d.alpha;
+        self.bed.thickness = 1.0;
+        if let Some(h) = p.deposit_height {
+            self.deposit.height = h / d.length;
+        }
+        if let Some(w) = p.deposit_half_width {
+            self.deposit.half_width = w / d.length;
+        }
     }
 
     /// Parse + overrides + deserialise, without validation. Also returns
@@ -700,7 +881,14 @@ impl Scene {
     fn parse(text: &str, origin: &str, overrides: &[String]) -> Result<(Scene, bool), SceneError> {
         let toml_error = |e: toml::de::Error| SceneError::Toml {
             origin: origin.to_string(),
-            message: e.to_string().trim_end().to_string(),
+            message: format!(
+                "{}{}",
+                e.to_string().trim_end(),
+                e.span()
+                    .and_then(|span| key_at(text, span.start))
+                    .and_then(|(section, key)| rule_hint(&section, &key))
+                    .unwrap_or_default()
+            ),
         };
         let parsed = overrides
             .iter()
@@ -735,7 +923,11 @@ impl Scene {
                 for ov in &parsed {
                     apply_override(&mut table, ov, grid)?;
                     if let Err(e) = Scene::deserialize(table.clone()) {
-                        return Err(override_error(ov.spec, one_line(&e.to_string())));
+                        let hint = rule_hint(ov.section, ov.key).unwrap_or_default();
+                        return Err(override_error(
+                            ov.spec,
+                            format!("{}{}", one_line(&e.to_string()), hint.replace('\n', " ")),
+                        ));
                     }
                 }
                 // Unreachable in practice; report the combined error.
@@ -790,6 +982,15 @@ impl Scene {
 
         // physics, bed
         check_non_negative("physics.mu_s", self.physics.mu_s)?;
+        let optional = [
+            self.physical.as_ref().map(|p| p.check()),
+            self.sweep.as_ref().map(|s| s.check()),
+        ];
+        if let Some(Err((field, value, reason))) =
+            optional.into_iter().flatten().find(|r| r.is_err())
+        {
+            return Err(invalid(&field, value, reason));
+        }
         check_positive("physics.alpha", self.physics.alpha)?;
         check_positive("bed.thickness", self.bed.thickness)?;
 
@@ -851,13 +1052,30 @@ impl Scene {
             }
         }
 
+        if self.domain.mirror
+            && (!self.domain.symmetric
+                || self.deposit.centre != 0.0
+                || self.deposit.profile.is_some())
+        {
+            return Err(SceneError::Invalid {
+                field: "domain.mirror".into(),
+                value: "true".into(),
+                reason: "needs a deposit symmetric about x = 0: domain.symmetric = true, \
+                         deposit.centre = 0 and no deposit.profile"
+                    .into(),
+            });
+        }
+
         // deposit
         let dep = &self.deposit;
         check_positive("deposit.height", dep.height)?;
         check_positive("deposit.half_width", dep.half_width)?;
         check_finite("deposit.centre", dep.centre)?;
         match &dep.profile {
-            Some(path) => check_readable("deposit.profile", path)?,
+            Some(path) => {
+                check_readable("deposit.profile", path)?;
+                self.check_profile(path)?;
+            }
             None => {
                 if dep.centre.abs() + dep.half_width >= d.half_width {
                     return Err(invalid(
@@ -873,6 +1091,27 @@ impl Scene {
                             -d.half_width,
                             d.half_width,
                             d.half_width
+                        ),
+                    ));
+                }
+                // The deposit must cover at least one cell centre, or it has no
+                // volume on the grid.
+                let n = self.cells();
+                let dx = 2.0 * d.half_width / n as f64;
+                let j = ((dep.centre + d.half_width) / dx).floor();
+                let nearest = [j - 1.0, j, j + 1.0]
+                    .iter()
+                    .filter(|&&k| k >= 0.0 && k < n as f64)
+                    .map(|&k| (-d.half_width + (k + 0.5) * dx - dep.centre).abs())
+                    .fold(f64::INFINITY, f64::min);
+                if !(nearest < dep.half_width) {
+                    return Err(invalid(
+                        "deposit.half_width",
+                        dep.half_width,
+                        format!(
+                            "the deposit covers no cell centre of the grid (dx = {dx}), so it \
+                             has no volume: need deposit.half_width > {nearest}, the distance \
+                             from deposit.centre to the nearest cell centre (or a finer grid)"
                         ),
                     ));
                 }
@@ -927,6 +1166,7 @@ impl Scene {
             }
         }
         check_positive("output.t_min", o.t_min)?;
+        check_positive("output.checkpoint_seconds", o.checkpoint_seconds)?;
         if o.per_decade > 0 && o.t_min <= self.t_end {
             let count = o.per_decade as f64 * (self.t_end / o.t_min).log10() + 1.0;
             if count > MAX_LOG_OUTPUT_TIMES as f64 {
@@ -939,6 +1179,37 @@ impl Scene {
                     ),
                 ));
             }
+        }
+        Ok(())
+    }
+
+    /// A deposit profile must parse and put some liquid on the grid.
+    fn check_profile(&self, path: &Path) -> Result<(), SceneError> {
+        let shown = format!("{:?}", path.display().to_string());
+        let fail = |reason: String| Err(invalid("deposit.profile", &shown, reason));
+        let text = match std::fs::read_to_string(path) {
+            Ok(t) => t,
+            Err(e) => return fail(format!("cannot read file: {e}")),
+        };
+        let profile = match crate::initial::Profile::parse(&text) {
+            Ok(p) => p,
+            Err(e) => {
+                return fail(format!(
+                    "{e} (must be a CSV file of rows `x, h_u`, x strictly increasing, h_u \
+                     finite and >= 0)"
+                ))
+            }
+        };
+        let n = self.cells();
+        let x_half = self.domain.half_width;
+        let dx = 2.0 * x_half / n as f64;
+        let any = (0..n).any(|j| profile.eval(-x_half + (j as f64 + 0.5) * dx) > 0.0);
+        if !any {
+            return fail(format!(
+                "the profile is zero at every cell centre of the domain ({}, {}): the deposit \
+                 must have a positive thickness somewhere inside the domain",
+                -x_half, x_half
+            ));
         }
         Ok(())
     }
@@ -1093,6 +1364,7 @@ mod tests {
             cells: Some(1000),
             dx: None,
             symmetric: false,
+            mirror: false,
         };
         s.solver.method = Method::Rk4;
         s.output.file = Some(PathBuf::from("out/run.h5"));
@@ -1112,6 +1384,21 @@ mod tests {
         s.domain.cells = Some(5000);
         s.deposit.profile = Some("p.csv".into());
         s.output.file = Some("o.h5".into());
+        let one = Some(1.0);
+        s.physical = Some(crate::dimensional::Physical {
+            delta_rho: one,
+            g: one,
+            eta: one,
+            b: one,
+            m: one,
+            bed_thickness: one,
+            deposit_height: one,
+            deposit_half_width: one,
+            gamma: one,
+            contact_angle: one,
+            grain_diameter: one,
+        });
+        s.sweep = Some(crate::sweep::Sweep::default());
         let table: toml::Table = toml::from_str(&s.to_toml()).unwrap();
         let mut from_serde = BTreeSet::new();
         for (k, v) in &table {
@@ -1357,7 +1644,7 @@ mod tests {
     fn from_file_resolves_profile_and_reports_origin() {
         let dir = std::env::temp_dir().join(format!("levee-scene-test-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
-        std::fs::write(dir.join("p.csv"), "x,h\n0,1\n").unwrap();
+        std::fs::write(dir.join("p.csv"), "x,h\n0,1\n1,0\n").unwrap();
         let scene_path = dir.join("s.toml");
         std::fs::write(&scene_path, "[deposit]\nprofile = \"p.csv\"\n").unwrap();
         let s = Scene::from_file(&scene_path, &[]).unwrap();

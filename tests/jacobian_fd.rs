@@ -15,6 +15,7 @@ fn model(cells: usize, half_width: f64, mu_s: f64, alpha: f64) -> TwoLayerModel 
             yield_fn: YieldFunction { mu_s, delta: 1e-9 },
             alpha,
             dx: 2.0 * half_width / cells as f64,
+            limiter: Default::default(),
         },
     )
 }

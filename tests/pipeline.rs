@@ -140,3 +140,40 @@ fn stage_one_stays_positive_and_symmetric() {
         }
     }
 }
+
+/// The mirror-symmetric half domain reproduces the whole-domain solve: same output times,
+/// whole-domain states, agreement to the solver tolerance, half the unknowns.
+#[test]
+fn mirror_half_domain_matches_whole_domain() {
+    let tight = [
+        "t_end=1",
+        "output.times=[0.1, 1]",
+        "solver.rtol=1e-8",
+        "solver.atol=1e-10",
+    ];
+    let full = short_scene(&tight);
+    let mut o: Vec<&str> = tight.to_vec();
+    o.push("domain.mirror=true");
+    let half = short_scene(&o);
+    let (sf, of, rf) = solve_in_memory(&full).unwrap();
+    let (sh, oh, rh) = solve_in_memory(&half).unwrap();
+    assert!(of.status.is_completed() && oh.status.is_completed());
+    assert_eq!(sh.model.cells() * 2, sf.model.cells());
+    assert_eq!(rf.times, rh.times);
+    for (a, b) in rf.states.iter().zip(&rh.states) {
+        assert_eq!(a.len(), b.len());
+        let d = a
+            .iter()
+            .zip(b)
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f64::max);
+        assert!(d < 1e-5, "max |full - mirrored| = {d:e}");
+    }
+    assert_eq!(of.y.len(), oh.y.len());
+    // a mirrored scene needs a centred deposit
+    let bad = Scene::from_toml_str(
+        levee::scene::DEFAULT_SCENE_TOML,
+        &["domain.mirror=true".into(), "deposit.centre=0.5".into()],
+    );
+    assert!(bad.unwrap_err().to_string().contains("domain.mirror"));
+}

@@ -18,6 +18,7 @@ pub mod bdf;
 pub mod observer;
 pub mod rk4;
 pub mod samples;
+pub mod sdirk;
 pub mod stats;
 pub mod status;
 pub mod system;

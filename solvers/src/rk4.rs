@@ -3,6 +3,7 @@
 //! The reference method of the paper (Appendix A). Steps are shortened only to land exactly on
 //! output times and the end time, so outputs need no interpolation.
 
+use crate::stats::phases::{self, timed, Phase};
 use crate::{check_problem, Integrator, Observer, Outcome, Problem, Statistics, Status, StopInfo};
 use std::ops::ControlFlow;
 use std::time::Instant;
@@ -37,6 +38,7 @@ impl Integrator for Rk4 {
 
     fn integrate(&self, problem: &Problem<'_>, observer: &mut dyn Observer) -> Outcome {
         let start = Instant::now();
+        phases::reset();
         let mut stats = Statistics::default();
         let mut y = problem.y0.to_vec();
         let finish = |status, stats: Statistics, t, y| Outcome {
@@ -110,13 +112,13 @@ impl Integrator for Rk4 {
                 h = target - t;
                 t_new = target;
             }
-            sys.rhs_inplace(&y, &mut k1);
+            timed(Phase::Rhs, || sys.rhs_inplace(&y, &mut k1));
             axpy(&y, 0.5 * h, &k1, &mut tmp);
-            sys.rhs_inplace(&tmp, &mut k2);
+            timed(Phase::Rhs, || sys.rhs_inplace(&tmp, &mut k2));
             axpy(&y, 0.5 * h, &k2, &mut tmp);
-            sys.rhs_inplace(&tmp, &mut k3);
+            timed(Phase::Rhs, || sys.rhs_inplace(&tmp, &mut k3));
             axpy(&y, h, &k3, &mut tmp);
-            sys.rhs_inplace(&tmp, &mut k4);
+            timed(Phase::Rhs, || sys.rhs_inplace(&tmp, &mut k4));
             stats.rhs_evaluations += 4;
             let c = h / 6.0;
             let mut finite = true;
@@ -139,6 +141,7 @@ impl Integrator for Rk4 {
         }
         stats.wall_seconds = start.elapsed().as_secs_f64() - output_seconds;
         stats.output_seconds = output_seconds;
+        stats.rhs_seconds = phases::get().rhs;
         finish(Status::Completed, stats, t, y)
     }
 }

@@ -1,6 +1,7 @@
 //! Every sample problem through every integrator.
 
 use levee_solvers::samples::{Decay, Heat};
+use levee_solvers::sdirk::{Sdirk, SdirkSettings};
 use levee_solvers::{Bdf, BdfSettings, Integrator, Problem, Recorder, Rk4, Status};
 
 fn max_err(a: &[f64], b: &[f64]) -> f64 {
@@ -16,7 +17,17 @@ fn integrators(dt: f64) -> Vec<Box<dyn Integrator>> {
         atol: 1e-10,
         ..BdfSettings::default()
     };
-    vec![Box::new(Bdf::new(settings)), Box::new(Rk4::new(dt))]
+    let sdirk = SdirkSettings {
+        rtol: 1e-8,
+        atol: 1e-10,
+        ..SdirkSettings::default()
+    };
+    vec![
+        Box::new(Bdf::new(settings)),
+        Box::new(Rk4::new(dt)),
+        Box::new(Sdirk::tr_bdf2(sdirk)),
+        Box::new(Sdirk::esdirk34(sdirk)),
+    ]
 }
 
 #[test]
@@ -138,4 +149,34 @@ fn invalid_problems_are_rejected_before_stepping() {
         let out = integ.integrate(&bad, &mut Recorder::default());
         assert!(matches!(out.status, Status::InvalidProblem(_)));
     }
+}
+
+/// The banded and the general sparse LU give the same BDF solve (same steps, same answer).
+#[test]
+fn banded_and_sparse_lu_agree() {
+    let sys = Heat {
+        n: 64,
+        diffusivity: 1.0,
+    };
+    let y0 = sys.initial(2);
+    let p = Problem {
+        system: &sys,
+        y0: &y0,
+        t0: 0.0,
+        t_end: 0.02,
+        output_times: &[],
+    };
+    let run = |kind| {
+        Bdf::new(BdfSettings {
+            linear_solver: kind,
+            ..BdfSettings::default()
+        })
+        .integrate(&p, &mut Recorder::default())
+    };
+    let a = run(levee_solvers::LinearSolverKind::Banded);
+    let b = run(levee_solvers::LinearSolverKind::SparseLu);
+    assert!(a.status.is_completed() && b.status.is_completed());
+    assert_eq!(a.stats.steps, b.stats.steps);
+    let d = max_err(&a.y, &b.y);
+    assert!(d < 1e-12, "banded vs sparse: {d:e}");
 }

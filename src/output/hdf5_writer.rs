@@ -400,6 +400,166 @@ impl RunWriter {
         self.flush()
     }
 
+    /// Write a checkpoint of the full state under `/checkpoint`: two slots `/checkpoint/0`
+    /// and `/checkpoint/1` written alternately, each with datasets `h_u`, `h_l` and scalar
+    /// f64 attributes `t`, `h` and `attrs` (statistics so far, ...); the attribute `latest`
+    /// of `/checkpoint` names the slot last written completely. A crash while a slot is
+    /// written leaves the other one intact. Flushes the file.
+    pub fn write_checkpoint(
+        &mut self,
+        t: f64,
+        h: f64,
+        h_u: &[f64],
+        h_l: &[f64],
+        attrs: &[(&str, f64)],
+    ) -> Result<(), OutputError> {
+        self.check_state("write_checkpoint", h_u, h_l)?;
+        let path = self.path.clone();
+        let path = path.as_path();
+        let group = if self.file.link_exists("checkpoint") {
+            self.file.group("checkpoint")
+        } else {
+            self.file.create_group("checkpoint")
+        }
+        .ctx(path, "cannot create /checkpoint")?;
+        let latest = if super::attrs::has_attr(&group, "latest").unwrap_or(false) {
+            group
+                .attr("latest")
+                .and_then(|a| a.read_scalar::<u64>())
+                .ok()
+        } else {
+            None
+        };
+        let slot = match latest {
+            Some(0) => 1u64,
+            _ => 0u64,
+        };
+        let name = slot.to_string();
+        let g = if group.link_exists(&name) {
+            group.group(&name)
+        } else {
+            group.create_group(&name)
+        }
+        .with_ctx(path, || format!("cannot create /checkpoint/{name}"))?;
+        for (ds_name, values, long_name) in
+            [("h_u", h_u, H_U_LONG_NAME), ("h_l", h_l, H_L_LONG_NAME)]
+        {
+            let ds = if g.link_exists(ds_name) {
+                g.dataset(ds_name)
+            } else {
+                g.new_dataset::<f64>()
+                    .shape(self.n)
+                    .create(ds_name)
+                    .and_then(|ds| label(&ds, H_UNITS, long_name).map(|_| ds))
+            }
+            .with_ctx(path, || {
+                format!("cannot create /checkpoint/{name}/{ds_name}")
+            })?;
+            ds.write(values).with_ctx(path, || {
+                format!("cannot write /checkpoint/{name}/{ds_name}")
+            })?;
+        }
+        for (key, value) in [("t", t), ("h", h)].iter().chain(attrs.iter()) {
+            set_scalar_attr(&g, key, value).with_ctx(path, || {
+                format!("cannot write attribute {key:?} of /checkpoint/{name}")
+            })?;
+        }
+        self.flush()?;
+        set_scalar_attr(&group, "latest", &slot)
+            .ctx(path, "cannot write attribute latest of /checkpoint")?;
+        set_scalar_attr(&group, "t", &t).ctx(path, "cannot write attribute t of /checkpoint")?;
+        self.flush()
+    }
+
+    /// Reopen an existing run file read-write to append to it (`levee resume`): every series
+    /// continues after its last complete row (a row cut short by a crash is overwritten).
+    pub fn open_append(path: &Path) -> Result<RunWriter, OutputError> {
+        if !path.is_file() {
+            return Err(OutputError::NotFound {
+                path: path.to_path_buf(),
+            });
+        }
+        let file = File::open_rw(path).ctx(path, "cannot open the run file for appending")?;
+        let x = file
+            .dataset("grid/x")
+            .ctx(path, "not a levee run file: cannot open /grid/x")?;
+        let n = x.size();
+        let diag = file
+            .group("diagnostics")
+            .ctx(path, "not a levee run file: cannot open /diagnostics")?;
+        let diag_t = diag.dataset("t").ctx(path, "cannot open /diagnostics/t")?;
+        let names = diag
+            .member_names_by(
+                hdf5::IndexType::CreationOrder,
+                hdf5::IterationOrder::Increasing,
+            )
+            .or_else(|_| diag.member_names())
+            .ctx(path, "cannot list /diagnostics")?;
+        let mut diagnostics = Vec::new();
+        for name in names.iter().filter(|n| n.as_str() != "t") {
+            diagnostics.push(
+                diag.dataset(name)
+                    .with_ctx(path, || format!("cannot open /diagnostics/{name}"))?,
+            );
+        }
+        let trajectory = if file.link_exists("trajectory") {
+            let open = |name: &str| {
+                file.dataset(&format!("trajectory/{name}"))
+                    .with_ctx(path, || format!("cannot open /trajectory/{name}"))
+            };
+            Some(Trajectory {
+                t: open("t")?,
+                h_u: open("h_u")?,
+                h_l: open("h_l")?,
+            })
+        } else {
+            None
+        };
+        let final_state = if file.link_exists("final") {
+            let group = file.group("final").ctx(path, "cannot open /final")?;
+            let h_u = group.dataset("h_u").ctx(path, "cannot open /final/h_u")?;
+            let h_l = group.dataset("h_l").ctx(path, "cannot open /final/h_l")?;
+            Some(FinalState { group, h_u, h_l })
+        } else {
+            None
+        };
+        let solver = if file.link_exists("solver") {
+            file.group("solver")
+        } else {
+            file.create_group("solver")
+        }
+        .ctx(path, "cannot open /solver")?;
+        let len = |ds: &Dataset| ds.shape().first().copied().unwrap_or(0);
+        let mut rows = diagnostics.iter().map(len).fold(len(&diag_t), usize::min);
+        if let Some(tr) = &trajectory {
+            rows = rows.min(len(&tr.t)).min(len(&tr.h_u)).min(len(&tr.h_l));
+        }
+        Ok(RunWriter {
+            path: path.to_path_buf(),
+            file,
+            n,
+            rows,
+            diag_t,
+            diagnostics,
+            trajectory,
+            final_state,
+            solver,
+        })
+    }
+
+    /// Time of the last complete row, if any.
+    pub fn last_time(&self) -> Result<Option<f64>, OutputError> {
+        if self.rows == 0 {
+            return Ok(None);
+        }
+        let r = self.rows - 1;
+        let v = self
+            .diag_t
+            .read_slice_1d::<f64, _>(r..r + 1)
+            .ctx(&self.path, "cannot read /diagnostics/t")?;
+        Ok(v.first().copied())
+    }
+
     /// Number of output times appended so far.
     pub fn rows(&self) -> usize {
         self.rows

@@ -226,6 +226,76 @@ impl RunFile {
     }
 }
 
+/// The latest complete checkpoint of a run file (see [`super::RunWriter::write_checkpoint`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct CheckpointRecord {
+    pub t: f64,
+    pub h: f64,
+    pub h_u: Vec<f64>,
+    pub h_l: Vec<f64>,
+    /// Every other attribute of the slot (statistics so far, ...).
+    pub attrs: Vec<(String, f64)>,
+}
+
+impl CheckpointRecord {
+    /// An attribute by name.
+    pub fn attr(&self, name: &str) -> Option<f64> {
+        self.attrs.iter().find(|(n, _)| n == name).map(|(_, v)| *v)
+    }
+
+    /// The latest checkpoint of a run file, `None` if it has none.
+    pub fn read(path: &Path) -> Result<Option<CheckpointRecord>, OutputError> {
+        let file = open_file(path)?;
+        if !file.link_exists("checkpoint") {
+            return Ok(None);
+        }
+        let group = file
+            .group("checkpoint")
+            .ctx(path, "cannot open /checkpoint")?;
+        if !has_attr(&group, "latest").ctx(path, "cannot read /checkpoint")? {
+            return Ok(None);
+        }
+        let slot = group
+            .attr("latest")
+            .and_then(|a| a.read_scalar::<u64>())
+            .ctx(path, "cannot read attribute latest of /checkpoint")?;
+        let g = group
+            .group(&slot.to_string())
+            .with_ctx(path, || format!("cannot open /checkpoint/{slot}"))?;
+        let read = |name: &str| {
+            g.dataset(name)
+                .and_then(|ds| ds.read_raw::<f64>())
+                .with_ctx(path, || format!("cannot read /checkpoint/{slot}/{name}"))
+        };
+        let (h_u, h_l) = (read("h_u")?, read("h_l")?);
+        let mut attrs = Vec::new();
+        for name in g
+            .attr_names()
+            .with_ctx(path, || format!("cannot list /checkpoint/{slot}"))?
+        {
+            let v = read_f64_attr(&g, &name).with_ctx(path, || {
+                format!("cannot read attribute {name} of /checkpoint/{slot}")
+            })?;
+            attrs.push((name, v));
+        }
+        let get = |name: &str| attrs.iter().find(|(n, _)| n == name).map(|(_, v)| *v);
+        let (Some(t), Some(h)) = (get("t"), get("h")) else {
+            return Err(OutputError::invalid(
+                path,
+                format!("/checkpoint/{slot} lacks its t or h attribute"),
+            ));
+        };
+        attrs.retain(|(n, _)| n != "t" && n != "h");
+        Ok(Some(CheckpointRecord {
+            t,
+            h,
+            h_u,
+            h_l,
+            attrs,
+        }))
+    }
+}
+
 /// Rows of the diagnostics table shown in full up to this many.
 const MAX_FULL_ROWS: usize = 25;
 /// Rows shown at each end of a longer table.

@@ -17,6 +17,7 @@
 //! | `/trajectory/h_u`, `/trajectory/h_l` | T × N | thicknesses at every output time |
 //! | `/final/h_u`, `/final/h_l` | N | latest full state; attribute `t` |
 //! | `/solver` attributes | | solver statistics and settings |
+//! | `/checkpoint/{0,1}/h_u`, `h_l` | N | full state for `levee resume`, two slots written in turn; slot attributes `t`, `h` (next step size) and the statistics so far; `/checkpoint` attribute `latest` names the last complete slot |
 //!
 //! Every dataset carries string attributes `units` and `long_name`. All strings are
 //! variable-length UTF-8.
@@ -28,7 +29,7 @@ mod inspect;
 use std::path::{Path, PathBuf};
 
 pub use hdf5_writer::{RunFileSpec, RunWriter};
-pub use inspect::{inspect_report, RunFile};
+pub use inspect::{inspect_report, CheckpointRecord, RunFile};
 
 /// One scalar diagnostic recorded at every output time, stored as `/diagnostics/<name>`.
 #[derive(Debug, Clone, PartialEq, Eq)]

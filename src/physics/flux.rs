@@ -25,12 +25,26 @@ use super::rheology::{
     viscous_mobility, YieldFunction,
 };
 
+/// Slope limiter of the face reconstruction.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Limiter {
+    /// minmod (Kurganov & Tadmor 2000; Appendix A of the paper). Default.
+    #[default]
+    Minmod,
+    /// van Albada: `ab(a + b)/(a² + b² + ε²)` where `ab > 0`, else 0 — continuous slope
+    /// selection (no switch between `a` and `b`), so fewer kinks in time for the integrator.
+    VanAlbada,
+    /// No reconstruction: first-order face states `w⁻ = w_j`, `w⁺ = w_{j+1}`.
+    None,
+}
+
 /// Parameters of the face flux.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FluxParams {
     pub yield_fn: YieldFunction,
     pub alpha: f64,
     pub dx: f64,
+    pub limiter: Limiter,
 }
 
 /// Number of local unknowns a face flux depends on: `(h_u, h_l)` of cells `j−1 … j+2`.
@@ -48,15 +62,33 @@ fn minmod<R: Real>(a: R, b: R) -> R {
     }
 }
 
+/// Limited undivided slope from the backward and forward differences `a`, `b`.
+#[inline]
+fn limit<R: Real>(kind: Limiter, a: R, b: R) -> R {
+    match kind {
+        Limiter::Minmod => minmod(a, b),
+        Limiter::VanAlbada => {
+            if a.re() * b.re() <= 0.0 {
+                R::cst(0.0)
+            } else {
+                // ε² keeps the ratio finite for vanishing slopes (film regions)
+                a * b * (a + b) * (a * a + b * b + R::cst(1e-24)).recip()
+            }
+        }
+        Limiter::None => R::cst(0.0),
+    }
+}
+
 /// `(Q_u, Q_l)` at face `j+½` from the stencil
 /// `w = [u_{j−1}, l_{j−1}, u_j, l_j, u_{j+1}, l_{j+1}, u_{j+2}, l_{j+2}]`.
 #[inline]
 pub fn face_flux<R: Real>(p: &FluxParams, w: &[R; STENCIL]) -> (R, R) {
     let half = |x: R| x.scale(0.5);
-    let um = w[2] + half(minmod(w[2] - w[0], w[4] - w[2]));
-    let lm = w[3] + half(minmod(w[3] - w[1], w[5] - w[3]));
-    let up = w[4] - half(minmod(w[4] - w[2], w[6] - w[4]));
-    let lp = w[5] - half(minmod(w[5] - w[3], w[7] - w[5]));
+    let lim = |a: R, b: R| limit(p.limiter, a, b);
+    let um = w[2] + half(lim(w[2] - w[0], w[4] - w[2]));
+    let lm = w[3] + half(lim(w[3] - w[1], w[5] - w[3]));
+    let up = w[4] - half(lim(w[4] - w[2], w[6] - w[4]));
+    let lp = w[5] - half(lim(w[5] - w[3], w[7] - w[5]));
     let s = ((w[4] + w[5]) - (w[2] + w[3])).scale(1.0 / p.dx);
     let f = p.yield_fn.eval(s);
     let alpha = p.alpha;
@@ -84,6 +116,7 @@ mod tests {
             yield_fn: YieldFunction { mu_s, delta: 1e-9 },
             alpha: 1.0,
             dx: 0.01,
+            limiter: Limiter::Minmod,
         }
     }
 
@@ -141,6 +174,7 @@ mod derivative_tests {
             },
             alpha: 1.0,
             dx: 1.0 / 6.0,
+            limiter: Limiter::Minmod,
         };
         let w = [0.31, 1.21, 0.42, 1.25, 0.47, 1.22, 0.49, 1.12];
         let wd: [Dual<8>; 8] = std::array::from_fn(|i| Dual::var(w[i], i));

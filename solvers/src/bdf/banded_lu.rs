@@ -7,6 +7,7 @@
 //! correctly, just not quickly. Failures (zero pivot, non-finite entries) are reported as
 //! errors from the next solve, like [`super::CheckedSparseLu`].
 
+use crate::stats::phases::{timed, Phase, PhaseTimer};
 use diffsol::{FaerContext, FaerSparseMat, FaerVec, LaError, Matrix, MatrixCommon, Vector};
 use diffsol_la::error::LinearSolverError;
 use diffsol_la::{LinearOp, LinearSolver};
@@ -43,6 +44,47 @@ impl BandedLu {
     /// Sub- and super-diagonal counts.
     pub fn bandwidths(&self) -> (usize, usize) {
         (self.kl, self.ku)
+    }
+
+    /// A factorisation for matrices with this pattern (used outside diffsol: benchmarks, tests).
+    pub fn for_pattern(p: &crate::JacobianPattern) -> BandedLu {
+        let (mut kl, mut ku) = (0, 0);
+        for j in 0..p.n {
+            for &i in &p.row_idx[p.col_ptr[j]..p.col_ptr[j + 1]] {
+                kl = kl.max(i.saturating_sub(j));
+                ku = ku.max(j.saturating_sub(i));
+            }
+        }
+        let mut lu = BandedLu {
+            n: p.n,
+            kl,
+            ku,
+            ..Default::default()
+        };
+        lu.ab = vec![0.0; lu.ldab() * p.n];
+        lu.ipiv = vec![0; p.n];
+        lu
+    }
+
+    /// Factorise the matrix with values `vals` in pattern `p`.
+    pub fn factor_values(
+        &mut self,
+        p: &crate::JacobianPattern,
+        vals: &[f64],
+    ) -> Result<(), String> {
+        self.ab.iter_mut().for_each(|v| *v = 0.0);
+        for j in 0..p.n {
+            for k in p.col_ptr[j]..p.col_ptr[j + 1] {
+                let at = self.idx(p.row_idx[k], j);
+                self.ab[at] = vals[k];
+            }
+        }
+        self.factor()
+    }
+
+    /// Solve `A x = b` in place with the last factorisation.
+    pub fn solve(&self, b: &mut [f64]) {
+        self.solve_slice(b, false);
     }
 
     fn factor(&mut self) -> Result<(), String> {
@@ -193,6 +235,7 @@ impl LinearSolver<FaerSparseMat<f64>> for BandedLu {
         &mut self,
         op: &C,
     ) {
+        let _timer = PhaseTimer::start(Phase::Lu);
         let Some(mut a) = self.a.take() else {
             self.failure = Some("LU used before its sparsity was set".into());
             return;
@@ -220,7 +263,7 @@ impl LinearSolver<FaerSparseMat<f64>> for BandedLu {
     }
 
     fn solve_in_place(&self, x: &mut FaerVec<f64>) -> Result<(), LaError> {
-        self.solve_impl(x, false)
+        timed(Phase::Solve, || self.solve_impl(x, false))
     }
 
     fn solve_transpose_in_place(&self, x: &mut FaerVec<f64>) -> Result<(), LaError> {

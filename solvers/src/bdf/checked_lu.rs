@@ -6,6 +6,7 @@
 //! and returns it from the next solve. diffsol then treats it as a Newton failure and cuts the
 //! step, and the run ends with a documented status if that keeps happening.
 
+use crate::stats::phases::{timed, Phase, PhaseTimer};
 use diffsol::{
     FaerContext, FaerSparseMat, FaerVec, LaError, Matrix, MatrixCommon, Vector, VectorCommon,
 };
@@ -100,6 +101,7 @@ impl LinearSolver<FaerSparseMat<f64>> for CheckedSparseLu {
         &mut self,
         op: &C,
     ) {
+        let _timer = PhaseTimer::start(Phase::Lu);
         let Some(lu) = self.lu.as_mut() else {
             self.failure = Some("LU used before its sparsity was set".into());
             return;
@@ -124,7 +126,7 @@ impl LinearSolver<FaerSparseMat<f64>> for CheckedSparseLu {
     }
 
     fn solve_in_place(&self, x: &mut FaerVec<f64>) -> Result<(), LaError> {
-        self.solve_impl(x, false)
+        timed(Phase::Solve, || self.solve_impl(x, false))
     }
 
     fn solve_transpose_in_place(&self, x: &mut FaerVec<f64>) -> Result<(), LaError> {

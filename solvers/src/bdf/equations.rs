@@ -4,7 +4,8 @@
 //! infeasible at 40 000 unknowns. Here the pattern comes from the system itself, and the
 //! Jacobian values are refilled in place on every evaluation.
 
-use crate::{JacobianPattern, OdeSystem};
+use crate::stats::phases::{self, timed, Phase};
+use crate::{JacobianPattern, OdeSystem, Statistics};
 use diffsol::{
     ConstantOp, FaerContext, FaerSparseMat, FaerVec, Matrix, NonLinearOp, NonLinearOpJacobian,
     OdeEquations, OdeEquationsRef, Op, UnitCallable, Vector, VectorCommon,
@@ -126,7 +127,9 @@ fn slice_mut(v: &mut V) -> &mut [f64] {
 impl NonLinearOp for Rhs<'_, '_> {
     fn call_inplace(&self, x: &V, _t: T, y: &mut V) {
         self.eq.rhs_calls.set(self.eq.rhs_calls.get() + 1);
-        self.eq.sys.rhs_inplace(slice(x), slice_mut(y));
+        timed(Phase::Rhs, || {
+            self.eq.sys.rhs_inplace(slice(x), slice_mut(y))
+        });
     }
 }
 
@@ -134,7 +137,9 @@ impl NonLinearOpJacobian for Rhs<'_, '_> {
     fn jac_mul_inplace(&self, x: &V, _t: T, v: &V, y: &mut V) {
         let mut vals = self.eq.jac_scratch.borrow_mut();
         self.eq.jac_calls.set(self.eq.jac_calls.get() + 1);
-        self.eq.sys.jacobian_inplace(slice(x), &mut vals);
+        timed(Phase::Jacobian, || {
+            self.eq.sys.jacobian_inplace(slice(x), &mut vals)
+        });
         self.eq.pattern.mul(&vals, slice(v), slice_mut(y));
     }
 
@@ -146,7 +151,9 @@ impl NonLinearOpJacobian for Rhs<'_, '_> {
         self.eq.jac_calls.set(self.eq.jac_calls.get() + 1);
         let mats = y.inner_mut();
         let vals = mats[0].val_mut();
-        self.eq.sys.jacobian_inplace(slice(x), vals);
+        timed(Phase::Jacobian, || {
+            self.eq.sys.jacobian_inplace(slice(x), vals)
+        });
     }
 }
 
@@ -177,6 +184,32 @@ impl<'a> OdeEquations for Equations<'a> {
     }
     fn set_params(&mut self, _p: &V) {}
     fn get_params(&self, _p: &mut V) {}
+}
+
+/// Statistics of a diffsol solve on [`Equations`]: diffsol's counters, the adapter's
+/// evaluation counts, and the phase timers (reset with [`phases::reset`] at the start).
+pub(crate) fn collect_statistics(
+    d: &diffsol::ode_solver::OdeSolverStatistics,
+    eq: &Equations<'_>,
+    wall_seconds: f64,
+    output_seconds: f64,
+) -> Statistics {
+    let p = phases::get();
+    Statistics {
+        steps: d.number_of_steps as u64,
+        error_test_failures: d.number_of_error_test_failures as u64,
+        newton_iterations: d.number_of_nonlinear_solver_iterations as u64,
+        newton_failures: d.number_of_nonlinear_solver_fails as u64,
+        lu_factorisations: d.number_of_linear_solver_setups as u64,
+        jacobian_evaluations: eq.jac_calls.get(),
+        rhs_evaluations: eq.rhs_calls.get(),
+        wall_seconds,
+        output_seconds,
+        rhs_seconds: p.rhs,
+        jacobian_seconds: p.jacobian,
+        lu_seconds: p.lu,
+        solve_seconds: p.solve,
+    }
 }
 
 /// Copy a diffsol vector into a plain slice.

@@ -5,7 +5,7 @@
 
 mod banded_lu;
 mod checked_lu;
-mod equations;
+pub(crate) mod equations;
 
 pub use banded_lu::BandedLu;
 pub use checked_lu::CheckedSparseLu;
@@ -13,7 +13,7 @@ pub use checked_lu::CheckedSparseLu;
 use crate::{check_problem, Integrator, Observer, Outcome, Problem, Statistics, Status, StopInfo};
 use diffsol::error::OdeSolverError;
 use diffsol::{DiffsolError, LinearSolver, OdeBuilder, OdeSolverMethod, OdeSolverStopReason};
-use equations::{to_slice, zeros, Equations, M};
+use equations::{collect_statistics, to_slice, zeros, Equations, M};
 use std::ops::ControlFlow;
 use std::time::Instant;
 
@@ -174,6 +174,7 @@ impl Bdf {
         observer: &mut dyn Observer,
     ) -> Outcome {
         let start = Instant::now();
+        crate::stats::phases::reset();
         let s = &self.settings;
         let bail = |status: Status| Outcome {
             status,
@@ -215,19 +216,13 @@ impl Bdf {
             Err(e) => return bail(Status::InvalidProblem(e.to_string())),
         };
         let collect = |solver: &diffsol::Bdf<'_, Equations<'_>, LS>, output_seconds: f64| {
-            let d = solver.get_statistics();
-            let eq = &solver.problem().eqn;
-            Statistics {
-                steps: d.number_of_steps as u64,
-                error_test_failures: d.number_of_error_test_failures as u64,
-                newton_iterations: d.number_of_nonlinear_solver_iterations as u64,
-                newton_failures: d.number_of_nonlinear_solver_fails as u64,
-                lu_factorisations: d.number_of_linear_solver_setups as u64,
-                jacobian_evaluations: eq.jac_calls.get(),
-                rhs_evaluations: eq.rhs_calls.get(),
-                wall_seconds: start.elapsed().as_secs_f64() - output_seconds,
+            let wall = start.elapsed().as_secs_f64() - output_seconds;
+            collect_statistics(
+                solver.get_statistics(),
+                &solver.problem().eqn,
+                wall,
                 output_seconds,
-            }
+            )
         };
         let info_of = |solver: &diffsol::Bdf<'_, Equations<'_>, LS>| StopInfo {
             t: solver.state().t,

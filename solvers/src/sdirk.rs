@@ -1,0 +1,283 @@
+//! diffsol's singly diagonally implicit Runge–Kutta methods (TR-BDF2, ESDIRK34) on an
+//! [`OdeSystem`] with its analytic sparse Jacobian.
+//!
+//! Same adapter ([`crate::bdf`]'s `Equations`) and linear solvers as [`crate::Bdf`]; outputs come
+//! from diffsol's dense interpolation, and the end time is hit exactly (diffsol's stop time).
+//! One-step methods: unlike BDF they need no history, so their cost per step is several Newton
+//! solves (one per implicit stage) but they restart cheaply after a step-size cut.
+
+use crate::bdf::equations::{collect_statistics, to_slice, zeros, Equations, M};
+use crate::bdf::{BandedLu, CheckedSparseLu, LinearSolverKind};
+use crate::{check_problem, Integrator, Observer, Outcome, Problem, Statistics, Status, StopInfo};
+use diffsol::error::OdeSolverError;
+use diffsol::{DiffsolError, LinearSolver, OdeBuilder, OdeSolverMethod, OdeSolverStopReason};
+use std::ops::ControlFlow;
+use std::time::Instant;
+
+/// Which SDIRK tableau.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SdirkMethod {
+    /// TR-BDF2 (order 2, L-stable, embedded order-3 error estimate).
+    TrBdf2,
+    /// ESDIRK34 (order 3, four stages, L-stable).
+    Esdirk34,
+}
+
+/// SDIRK settings. Every field has a documented default ([`SdirkSettings::default`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SdirkSettings {
+    /// Relative tolerance (default 1e-6), in (0, 1).
+    pub rtol: f64,
+    /// Absolute tolerance (default 1e-8), > 0.
+    pub atol: f64,
+    /// Step budget (default 10 000 000).
+    pub max_steps: u64,
+    /// Initial step size; `None` lets diffsol estimate it (default).
+    pub h0: Option<f64>,
+    /// Steps between Newton matrix updates (default 1, as for [`crate::BdfSettings`]).
+    pub update_jacobian_after_steps: usize,
+    /// Steps between fresh Jacobian evaluations (default 1).
+    pub update_rhs_jacobian_after_steps: usize,
+    /// Linear solver of the Newton systems (default banded).
+    pub linear_solver: LinearSolverKind,
+}
+
+impl Default for SdirkSettings {
+    fn default() -> Self {
+        SdirkSettings {
+            rtol: 1e-6,
+            atol: 1e-8,
+            max_steps: 10_000_000,
+            h0: None,
+            update_jacobian_after_steps: 1,
+            update_rhs_jacobian_after_steps: 1,
+            linear_solver: LinearSolverKind::Banded,
+        }
+    }
+}
+
+impl SdirkSettings {
+    /// Check every field against its allowed range; the message names the field.
+    pub fn validate(&self) -> Result<(), String> {
+        if !(self.rtol > 0.0 && self.rtol < 1.0) {
+            return Err(format!("rtol = {}: must be in (0, 1)", self.rtol));
+        }
+        if !(self.atol > 0.0 && self.atol.is_finite()) {
+            return Err(format!("atol = {}: must be a finite number > 0", self.atol));
+        }
+        if let Some(h0) = self.h0 {
+            if !(h0 > 0.0 && h0.is_finite()) {
+                return Err(format!("h0 = {h0}: must be a finite number > 0"));
+            }
+        }
+        if self.max_steps == 0 {
+            return Err("max_steps must be >= 1".into());
+        }
+        Ok(())
+    }
+}
+
+/// A diffsol SDIRK integrator.
+#[derive(Debug, Clone, Copy)]
+pub struct Sdirk {
+    pub method: SdirkMethod,
+    pub settings: SdirkSettings,
+}
+
+impl Sdirk {
+    pub fn new(method: SdirkMethod, settings: SdirkSettings) -> Self {
+        Sdirk { method, settings }
+    }
+    /// TR-BDF2 with the given settings.
+    pub fn tr_bdf2(settings: SdirkSettings) -> Self {
+        Sdirk::new(SdirkMethod::TrBdf2, settings)
+    }
+    /// ESDIRK34 with the given settings.
+    pub fn esdirk34(settings: SdirkSettings) -> Self {
+        Sdirk::new(SdirkMethod::Esdirk34, settings)
+    }
+}
+
+fn status_from_error(e: &DiffsolError, info: StopInfo, limit: u64) -> Status {
+    match e {
+        DiffsolError::OdeSolverError(OdeSolverError::StepSizeTooSmall { .. }) => {
+            Status::StepSizeTooSmall(info)
+        }
+        DiffsolError::OdeSolverError(OdeSolverError::TooManyTimesteps { .. }) => {
+            Status::TooManySteps { info, limit }
+        }
+        DiffsolError::OdeSolverError(OdeSolverError::TooManyNonlinearSolverFailures { .. }) => {
+            Status::TooManyNewtonFailures(info)
+        }
+        DiffsolError::OdeSolverError(OdeSolverError::TooManyErrorTestFailures { .. }) => {
+            Status::TooManyErrorTestFailures(info)
+        }
+        other => Status::SolverError {
+            info,
+            reason: other.to_string(),
+        },
+    }
+}
+
+impl Integrator for Sdirk {
+    fn name(&self) -> &'static str {
+        match self.method {
+            SdirkMethod::TrBdf2 => "tr-bdf2",
+            SdirkMethod::Esdirk34 => "esdirk34",
+        }
+    }
+
+    fn integrate(&self, problem: &Problem<'_>, observer: &mut dyn Observer) -> Outcome {
+        match self.settings.linear_solver {
+            LinearSolverKind::Banded => self.integrate_with::<BandedLu>(problem, observer),
+            LinearSolverKind::SparseLu => self.integrate_with::<CheckedSparseLu>(problem, observer),
+        }
+    }
+}
+
+impl Sdirk {
+    fn integrate_with<LS: LinearSolver<M>>(
+        &self,
+        problem: &Problem<'_>,
+        observer: &mut dyn Observer,
+    ) -> Outcome {
+        let start = Instant::now();
+        crate::stats::phases::reset();
+        let s = &self.settings;
+        let bail = |status: Status| Outcome {
+            status,
+            stats: Statistics::default(),
+            t: problem.t0,
+            y: problem.y0.to_vec(),
+        };
+        if let Err(e) = check_problem(problem).and_then(|_| s.validate()) {
+            return bail(Status::InvalidProblem(e));
+        }
+        let eqn = match Equations::new(problem.system, problem.y0) {
+            Ok(e) => e,
+            Err(e) => return bail(Status::InvalidProblem(e)),
+        };
+        let mut builder = OdeBuilder::<M>::new()
+            .rtol(s.rtol)
+            .atol([s.atol])
+            .t0(problem.t0);
+        if let Some(h0) = s.h0 {
+            builder = builder.h0(h0);
+        }
+        let mut ode = match builder.build_from_eqn(eqn) {
+            Ok(p) => p,
+            Err(e) => return bail(Status::InvalidProblem(e.to_string())),
+        };
+        let o = &mut ode.ode_options;
+        o.max_number_timesteps = usize::try_from(s.max_steps).unwrap_or(usize::MAX);
+        o.update_jacobian_after_steps = s.update_jacobian_after_steps;
+        o.update_rhs_jacobian_after_steps = s.update_rhs_jacobian_after_steps;
+        match self.method {
+            SdirkMethod::TrBdf2 => match ode.tr_bdf2::<LS>() {
+                Ok(solver) => drive(solver, problem, observer, start, s.max_steps),
+                Err(e) => bail(Status::InvalidProblem(e.to_string())),
+            },
+            SdirkMethod::Esdirk34 => match ode.esdirk34::<LS>() {
+                Ok(solver) => drive(solver, problem, observer, start, s.max_steps),
+                Err(e) => bail(Status::InvalidProblem(e.to_string())),
+            },
+        }
+    }
+}
+
+/// Step any diffsol method over [`Equations`] to the end time, delivering interpolated outputs.
+fn drive<'a, S: OdeSolverMethod<'a, Equations<'a>>>(
+    mut solver: S,
+    problem: &Problem<'_>,
+    observer: &mut dyn Observer,
+    start: Instant,
+    max_steps: u64,
+) -> Outcome
+where
+    Equations<'a>: 'a,
+{
+    let collect = |solver: &S, output_seconds: f64| {
+        let wall = start.elapsed().as_secs_f64() - output_seconds;
+        collect_statistics(
+            solver.get_statistics(),
+            &solver.problem().eqn,
+            wall,
+            output_seconds,
+        )
+    };
+    let info_of = |solver: &S| StopInfo {
+        t: solver.state().t,
+        h: solver.state().h,
+        order: solver.order(),
+    };
+    let finish = |solver: &S, status: Status, output_seconds: f64| Outcome {
+        status,
+        stats: collect(solver, output_seconds),
+        t: solver.state().t,
+        y: to_slice(solver.state().y).to_vec(),
+    };
+    if let Err(e) = solver.set_stop_time(problem.t_end) {
+        let info = info_of(&solver);
+        return finish(&solver, status_from_error(&e, info, max_steps), 0.0);
+    }
+    let mut buf = zeros(problem.system.len());
+    let mut next_out = 0;
+    let outputs = problem.output_times;
+    let mut output_seconds = 0.0;
+    loop {
+        let reason = match solver.step() {
+            Ok(r) => r,
+            Err(e) => {
+                let info = info_of(&solver);
+                return finish(
+                    &solver,
+                    status_from_error(&e, info, max_steps),
+                    output_seconds,
+                );
+            }
+        };
+        let t = solver.state().t;
+        if to_slice(solver.state().y).iter().any(|v| !v.is_finite()) {
+            let info = info_of(&solver);
+            return finish(&solver, Status::NonFiniteState(info), output_seconds);
+        }
+        let done = matches!(reason, OdeSolverStopReason::TstopReached);
+        while next_out < outputs.len() && (outputs[next_out] <= t || done) {
+            let to = outputs[next_out];
+            let clock = Instant::now();
+            let state: &[f64] = if done && to >= t {
+                to_slice(solver.state().y)
+            } else {
+                if let Err(e) = solver.interpolate_inplace(to, &mut buf) {
+                    let info = info_of(&solver);
+                    let reason = format!("interpolation at t = {to}: {e}");
+                    return finish(
+                        &solver,
+                        Status::SolverError { info, reason },
+                        output_seconds,
+                    );
+                }
+                to_slice(&buf)
+            };
+            if let Err(reason) = observer.output(to, state) {
+                let info = info_of(&solver);
+                return finish(
+                    &solver,
+                    Status::OutputFailed { info, reason },
+                    output_seconds,
+                );
+            }
+            output_seconds += clock.elapsed().as_secs_f64();
+            next_out += 1;
+        }
+        if done {
+            return finish(&solver, Status::Completed, output_seconds);
+        }
+        let stats = collect(&solver, output_seconds);
+        let (t, h) = (solver.state().t, solver.state().h);
+        if let ControlFlow::Break(()) = observer.step(t, h, to_slice(solver.state().y), &stats) {
+            let info = info_of(&solver);
+            return finish(&solver, Status::Interrupted(info), output_seconds);
+        }
+    }
+}

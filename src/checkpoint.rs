@@ -1,0 +1,322 @@
+//! Checkpoints and resume: nothing of a long run is lost when it is interrupted, killed or fails.
+//!
+//! While a run goes, its file keeps a checkpoint of the full solver state — the state, its
+//! time, the next step size and the statistics so far — in the `/checkpoint` group, rewritten
+//! in place at least every `output.checkpoint_steps` accepted steps or
+//! `output.checkpoint_seconds` of wall time, and once more when the run ends however it ends
+//! (completed, failed, interrupted). Every output row is flushed as it is written, so a run
+//! killed even with SIGKILL leaves every row so far plus a checkpoint at most N steps or M
+//! seconds old.
+//!
+//! [`resume`] (`levee resume FILE.h5`) continues such a run to its end time: it reads the scene
+//! stored in the file, restarts the integrator from the latest checkpoint (BDF restarts at
+//! order 1 with the checkpointed step size) and appends the remaining output times to the
+//! same file. Rows written after the checkpoint by the run that was killed are kept; the
+//! resumed run only adds output times after the last row. The statistics in `/solver` and in
+//! later checkpoints are cumulative over every session of the run.
+
+use crate::model::TwoLayerModel;
+use crate::output::{CheckpointRecord, OutputError, RunFile, RunWriter};
+use crate::run::{RunError, RunOptions, RunSummary, Setup};
+use crate::scene::Scene;
+use levee_solvers::Statistics;
+use std::path::Path;
+use std::time::Instant;
+
+/// Where a resumed run starts.
+#[derive(Debug, Clone)]
+pub struct ResumePoint {
+    /// Time of the checkpoint.
+    pub t: f64,
+    /// Whole-domain state, interleaved `(h_u, h_l)` per cell.
+    pub y: Vec<f64>,
+    /// Step size to start with (the checkpoint's next step), if known.
+    pub h: Option<f64>,
+    /// Statistics of the sessions before this one.
+    pub baseline: Statistics,
+    /// Time of the last complete output row of the file.
+    pub last_row_t: Option<f64>,
+}
+
+/// `a + b` for every counter and timer of [`Statistics`].
+pub fn add_stats(a: &Statistics, b: &Statistics) -> Statistics {
+    let mut s = *b;
+    s.steps += a.steps;
+    s.error_test_failures += a.error_test_failures;
+    s.newton_iterations += a.newton_iterations;
+    s.newton_failures += a.newton_failures;
+    s.lu_factorisations += a.lu_factorisations;
+    s.jacobian_evaluations += a.jacobian_evaluations;
+    s.rhs_evaluations += a.rhs_evaluations;
+    s.wall_seconds += a.wall_seconds;
+    s.output_seconds += a.output_seconds;
+    s.rhs_seconds += a.rhs_seconds;
+    s.jacobian_seconds += a.jacobian_seconds;
+    s.lu_seconds += a.lu_seconds;
+    s.solve_seconds += a.solve_seconds;
+    s
+}
+
+/// The statistics as checkpoint attributes (counts are exact in f64 below 2^53).
+pub fn stats_attrs(s: &Statistics) -> Vec<(&'static str, f64)> {
+    let mut v: Vec<(&'static str, f64)> = s
+        .named_counts()
+        .iter()
+        .map(|&(n, c)| (n, c as f64))
+        .collect();
+    v.push(("wall_seconds", s.wall_seconds));
+    v.push(("output_seconds", s.output_seconds));
+    v
+}
+
+/// Statistics back from checkpoint attributes (missing ones are 0).
+pub fn stats_from_attrs(cp: &CheckpointRecord) -> Statistics {
+    let get = |n: &str| cp.attr(n).unwrap_or(0.0);
+    let count = |n: &str| get(n).max(0.0) as u64;
+    Statistics {
+        steps: count("steps"),
+        error_test_failures: count("error_test_failures"),
+        newton_iterations: count("newton_iterations"),
+        newton_failures: count("newton_failures"),
+        lu_factorisations: count("lu_factorisations"),
+        jacobian_evaluations: count("jacobian_evaluations"),
+        rhs_evaluations: count("rhs_evaluations"),
+        wall_seconds: get("wall_seconds"),
+        output_seconds: get("output_seconds"),
+        ..Statistics::default()
+    }
+}
+
+/// Decides when to checkpoint, and writes checkpoints (used by the run's file observer).
+#[derive(Debug)]
+pub struct Checkpointer {
+    every_steps: u64,
+    every_seconds: f64,
+    last_steps: u64,
+    last_time: Instant,
+    /// Statistics of earlier sessions (resume), added to this session's.
+    pub baseline: Statistics,
+    /// Checkpoints written by this session.
+    pub written: u64,
+    /// The first failure to write a checkpoint (the run goes on; reported at the end).
+    pub error: Option<String>,
+}
+
+impl Checkpointer {
+    /// From the scene's `output.checkpoint_steps` / `output.checkpoint_seconds`.
+    pub fn new(scene: &Scene, baseline: Statistics) -> Self {
+        Checkpointer {
+            every_steps: scene.output.checkpoint_steps as u64,
+            every_seconds: scene.output.checkpoint_seconds,
+            last_steps: 0,
+            last_time: Instant::now(),
+            baseline,
+            written: 0,
+            error: None,
+        }
+    }
+
+    /// Whether a checkpoint is due after `steps` accepted steps of this session.
+    pub fn due(&self, steps: u64) -> bool {
+        (self.every_steps > 0 && steps >= self.last_steps + self.every_steps)
+            || self.last_time.elapsed().as_secs_f64() >= self.every_seconds
+    }
+
+    /// Write a checkpoint of the model state `y` (half-domain when mirrored) at `t`, with
+    /// next step size `h` and this session's statistics `stats`.
+    pub fn write(
+        &mut self,
+        writer: &mut RunWriter,
+        setup: &Setup,
+        t: f64,
+        h: f64,
+        y: &[f64],
+        stats: &Statistics,
+    ) {
+        let total = add_stats(&self.baseline, stats);
+        let (h_u, h_l) = TwoLayerModel::unpack(&setup.expand(y));
+        let mut attrs = stats_attrs(&total);
+        attrs.push(("rows", writer.rows() as f64));
+        if let Err(e) = writer.write_checkpoint(t, h, &h_u, &h_l, &attrs) {
+            self.error.get_or_insert_with(|| e.to_string());
+        }
+        self.last_steps = stats.steps;
+        self.last_time = Instant::now();
+        self.written += 1;
+    }
+}
+
+/// The model state (half-domain when mirrored) of a whole-domain state.
+pub fn restrict(setup: &Setup, full: &[f64]) -> Vec<f64> {
+    let skip = setup.grid.cells() - setup.model.cells();
+    full[2 * skip..].to_vec()
+}
+
+/// Read what a resume needs from a run file: its scene and where to restart.
+///
+/// Refuses a file whose run is complete, one without a checkpoint or final state, and one
+/// whose state does not match its scene's grid.
+pub fn load(path: &Path) -> Result<(Scene, ResumePoint), RunError> {
+    let input = |e: OutputError| RunError::Input(e.to_string());
+    let run = RunFile::open(path).map_err(input)?;
+    if run.status == "complete" {
+        return Err(RunError::Input(format!(
+            "{}: the run is already complete (t_end reached); nothing to resume",
+            path.display()
+        )));
+    }
+    let scene = Scene::from_toml_str(&run.scene_toml, &[]).map_err(|e| {
+        RunError::Input(format!(
+            "{}: the scene stored in the file is not valid: {e}",
+            path.display()
+        ))
+    })?;
+    let cp = CheckpointRecord::read(path).map_err(input)?;
+    let last_row_t = run.times.last().copied();
+    let point = match cp {
+        Some(cp) => ResumePoint {
+            t: cp.t,
+            y: TwoLayerModel::pack(&cp.h_u, &cp.h_l),
+            h: (cp.h.is_finite() && cp.h > 0.0).then_some(cp.h),
+            baseline: stats_from_attrs(&cp),
+            last_row_t,
+        },
+        None => match (run.final_t, run.final_h_u, run.final_h_l) {
+            // A file without a checkpoint (written before the first one was due): restart
+            // from its latest output.
+            (Some(t), Some(h_u), Some(h_l)) => ResumePoint {
+                t,
+                y: TwoLayerModel::pack(&h_u, &h_l),
+                h: None,
+                baseline: Statistics::default(),
+                last_row_t,
+            },
+            _ => {
+                return Err(RunError::Input(format!(
+                    "{}: the file holds neither a checkpoint nor a final state to resume from",
+                    path.display()
+                )))
+            }
+        },
+    };
+    if point.y.len() != 2 * scene.cells() {
+        return Err(RunError::Input(format!(
+            "{}: the checkpoint has {} cells but the scene's grid has {}",
+            path.display(),
+            point.y.len() / 2,
+            scene.cells()
+        )));
+    }
+    if point.y.iter().any(|v| !v.is_finite()) {
+        return Err(RunError::Input(format!(
+            "{}: the checkpointed state (t = {}) is not finite; the run cannot be resumed",
+            path.display(),
+            point.t
+        )));
+    }
+    if !(point.t < scene.t_end) {
+        return Err(RunError::Input(format!(
+            "{}: the checkpoint is at t = {} >= t_end = {}; nothing to resume",
+            path.display(),
+            point.t,
+            scene.t_end
+        )));
+    }
+    Ok((scene, point))
+}
+
+/// `levee resume FILE`: continue an interrupted, killed or failed run to its end time,
+/// appending to the same file.
+pub fn resume(path: &Path, opts: &RunOptions) -> Result<RunSummary, RunError> {
+    let (scene, point) = load(path)?;
+    let opts = RunOptions {
+        output: Some(path.to_path_buf()),
+        force: false,
+        ..opts.clone()
+    };
+    crate::run::run_scene_from(&scene, &opts, Some(&point))
+}
+
+/// One readable paragraph for a run that stopped before its end time: why, where, what it
+/// cost, what is saved and how to go on.
+pub fn stop_paragraph(summary: &RunSummary) -> String {
+    let s = &summary.stats;
+    let file = summary.path.display();
+    let why = match &summary.status {
+        levee_solvers::Status::Interrupted(_) => {
+            "The run was interrupted (Ctrl-C, SIGTERM or a limit)".to_string()
+        }
+        other => format!("The run failed ({})", other.tag().replace('_', " ")),
+    };
+    format!(
+        "{why}: {}. It had taken {} steps ({} rejected by the error test, {} Newton failures, \
+         {} Newton iterations). The file {file} is closed and consistent: it holds all {} \
+         outputs written so far and the latest full state at t = {:.6e} (/final and \
+         /checkpoint); its `status` attribute says why it stopped and /solver holds the \
+         statistics. Continue it to t_end with `levee resume {file}`.",
+        {
+            let text = summary.status.to_string();
+            text.split_once(": ")
+                .map_or(text.clone(), |(_, rest)| rest.to_string())
+        },
+        s.steps,
+        s.error_test_failures,
+        s.newton_failures,
+        s.newton_iterations,
+        summary.outputs_written,
+        summary.t_reached,
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn stats_survive_attributes_and_add() {
+        let s = Statistics {
+            steps: 12,
+            error_test_failures: 3,
+            newton_iterations: 40,
+            newton_failures: 1,
+            lu_factorisations: 13,
+            jacobian_evaluations: 14,
+            rhs_evaluations: 99,
+            wall_seconds: 1.5,
+            output_seconds: 0.25,
+            ..Statistics::default()
+        };
+        let cp = CheckpointRecord {
+            t: 1.0,
+            h: 0.1,
+            h_u: vec![],
+            h_l: vec![],
+            attrs: stats_attrs(&s)
+                .into_iter()
+                .map(|(n, v)| (n.to_string(), v))
+                .collect(),
+        };
+        assert_eq!(stats_from_attrs(&cp), s);
+        let twice = add_stats(&s, &s);
+        assert_eq!(twice.steps, 24);
+        assert_eq!(twice.rhs_evaluations, 198);
+        assert_eq!(twice.wall_seconds, 3.0);
+    }
+
+    #[test]
+    fn checkpoints_are_due_by_steps_or_seconds() {
+        let mut scene = Scene::default();
+        scene.output.checkpoint_steps = 10;
+        scene.output.checkpoint_seconds = 1e9;
+        let c = Checkpointer::new(&scene, Statistics::default());
+        assert!(!c.due(9));
+        assert!(c.due(10));
+        scene.output.checkpoint_steps = 0;
+        let c = Checkpointer::new(&scene, Statistics::default());
+        assert!(!c.due(1_000_000));
+        scene.output.checkpoint_seconds = 1e-9;
+        let c = Checkpointer::new(&scene, Statistics::default());
+        std::thread::sleep(std::time::Duration::from_millis(1));
+        assert!(c.due(1));
+    }
+}

@@ -1,0 +1,509 @@
+//! PNG plots of run files and sweep summaries (plotters, bitmap backend, pure Rust).
+//!
+//! * [`plot_run`]: profile snapshots like the paper's fig 2 — granular layer filled (sand),
+//!   liquid on top (blue), the yielded band below the liquid (`|∂H/∂x| > μ_s`) shaded green —
+//!   then the time series of the levee front `x_c` (with `x_f = √(V/μ_s)` dashed), of the
+//!   yielded-band length 𝓛 and of `max h_l` with the detected stage transitions.
+//! * [`plot_sweep`]: the trapped fraction against `μ_s` (fig 8a) from a sweep's summary CSV,
+//!   one series per shape and α (crosses for the first α, circles for the others).
+//!
+//! Text is drawn with the DejaVu Sans font embedded in the binary (`data/fonts/`), so no
+//! system font or library is needed. Time axes show `log10 t`.
+
+use crate::diagnostics::{yielded_faces, DiagnosticParams};
+use crate::grid::Grid;
+use crate::output::RunFile;
+use crate::scene::Scene;
+use crate::stages;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use std::path::Path;
+use std::sync::OnceLock;
+
+/// The embedded font (DejaVu Sans; licence in `data/fonts/DejaVuSans-LICENSE.txt`).
+static FONT_BYTES: &[u8] = include_bytes!("../data/fonts/DejaVuSans.ttf");
+
+/// Snapshot times used when none are given: those of the paper's fig 2.
+pub const DEFAULT_TIMES: [f64; 5] = [0.0, 0.1, 50.0, 1000.0, 100000.0];
+
+const SAND: RGBColor = RGBColor(214, 180, 120);
+const LIQUID: RGBColor = RGBColor(70, 120, 200);
+const YIELD: RGBColor = RGBColor(40, 170, 60);
+
+fn font() -> Result<(), String> {
+    static REGISTERED: OnceLock<Result<(), String>> = OnceLock::new();
+    REGISTERED
+        .get_or_init(|| {
+            for style in [FontStyle::Normal, FontStyle::Bold] {
+                plotters::style::register_font("sans-serif", style, FONT_BYTES)
+                    .map_err(|_| "cannot load the embedded font".to_string())?;
+            }
+            Ok(())
+        })
+        .clone()
+}
+
+fn err<E: std::fmt::Display>(e: E) -> String {
+    e.to_string()
+}
+
+/// A diagnostic's series from a run file.
+fn series<'a>(run: &'a RunFile, name: &str) -> Option<&'a [f64]> {
+    run.diagnostics
+        .iter()
+        .find(|(n, _)| n == name)
+        .map(|(_, v)| v.as_slice())
+}
+
+/// Index of the output row closest to `t` (in log time for `t > 0`).
+fn nearest_row(times: &[f64], t: f64) -> usize {
+    let key = |v: f64| {
+        if t > 0.0 && v > 0.0 {
+            (v / t).ln().abs()
+        } else {
+            (v - t).abs()
+        }
+    };
+    (0..times.len())
+        .min_by(|&a, &b| key(times[a]).total_cmp(&key(times[b])))
+        .unwrap_or(0)
+}
+
+fn finite_range(values: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
+    let (lo, hi) = values
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
+            (l.min(v), h.max(v))
+        });
+    (lo <= hi).then_some((lo, hi))
+}
+
+fn padded((lo, hi): (f64, f64)) -> std::ops::Range<f64> {
+    let pad = ((hi - lo) * 0.08).max(1e-3 * hi.abs().max(1.0));
+    (lo - pad)..(hi + pad)
+}
+
+/// Plot a run file: profile snapshots at (the output times nearest to) `times` and the
+/// time series. Needs the trajectory (`output.trajectory = true`).
+pub fn plot_run(file: &Path, times: &[f64], out: &Path) -> Result<(), String> {
+    font()?;
+    let run = RunFile::open(file).map_err(err)?;
+    if !run.has_trajectory {
+        return Err(format!(
+            "{}: no trajectory stored (output.trajectory = false): nothing to plot",
+            file.display()
+        ));
+    }
+    let scene = Scene::from_toml_str(&run.scene_toml, &[])
+        .map_err(|e| format!("{}: stored scene: {e}", file.display()))?;
+    let t_last = run.times.last().copied().unwrap_or(0.0);
+    let wanted: Vec<f64> = if times.is_empty() {
+        DEFAULT_TIMES
+            .iter()
+            .copied()
+            .filter(|&t| t <= t_last * 1.0001)
+            .collect()
+    } else {
+        times.to_vec()
+    };
+    let mut rows: Vec<usize> = wanted.iter().map(|&t| nearest_row(&run.times, t)).collect();
+    rows.dedup();
+    let mut snaps = Vec::new();
+    for &i in &rows {
+        snaps.push(RunFile::trajectory_row(file, i).map_err(err)?);
+    }
+    let grid = Grid::new(scene.domain.half_width, run.x.len());
+    let volume = initial_volume(&run, &grid);
+    let params = DiagnosticParams {
+        centre: scene.deposit.centre,
+        film: scene.regularisation.film,
+        deposit_volume: volume,
+        mu_s: scene.physics.mu_s,
+        bed: scene.bed.thickness,
+    };
+
+    // x window: where anything happened, with a margin
+    let reach = ["liquid_extent", "x_c"]
+        .iter()
+        .filter_map(|n| series(&run, n))
+        .flat_map(|v| v.iter().copied())
+        .filter(|v| v.is_finite())
+        .fold(scene.deposit.half_width, f64::max);
+    let half = (reach * 1.15 + 0.3).min(scene.domain.half_width);
+    let (x0, x1) = (scene.deposit.centre - half, scene.deposit.centre + half);
+    let y_top = snaps
+        .iter()
+        .flat_map(|(_, hu, hl)| hu.iter().zip(hl).map(|(a, b)| a + b))
+        .fold(0.0, f64::max)
+        * 1.08;
+
+    let (w, panel_h, series_h) = (1200u32, 210u32, 330u32);
+    let height = panel_h * snaps.len() as u32 + series_h;
+    let root = BitMapBackend::new(out, (w, height)).into_drawing_area();
+    root.fill(&WHITE).map_err(err)?;
+    let (top, bottom) = root.split_vertically(panel_h * snaps.len() as u32);
+    let panels = top.split_evenly((snaps.len().max(1), 1));
+    for (k, ((t, hu, hl), area)) in snaps.iter().zip(&panels).enumerate() {
+        let caption = format!(
+            "{}  t = {}{}",
+            if k == 0 { scene.name.as_str() } else { "" },
+            fmt_t(*t),
+            scene
+                .physical
+                .as_ref()
+                .map(|p| format!(" ({} s)", fmt_t(t * p.derive().t_g)))
+                .unwrap_or_default()
+        );
+        let yielded = yielded_faces(&grid, hu, hl, &params);
+        draw_profile(area, &caption, &run.x, hu, hl, &yielded, (x0, x1), y_top)?;
+    }
+    let cols = bottom.split_evenly((1, 3));
+    let t_log: Vec<(usize, f64)> = run
+        .times
+        .iter()
+        .enumerate()
+        .filter(|(_, &t)| t > 0.0)
+        .map(|(i, &t)| (i, t.log10()))
+        .collect();
+    let pick = |name: &str| -> Vec<(f64, f64)> {
+        series(&run, name)
+            .map(|v| {
+                t_log
+                    .iter()
+                    .map(|&(i, lt)| (lt, v[i]))
+                    .filter(|p| p.1.is_finite())
+                    .collect()
+            })
+            .unwrap_or_default()
+    };
+    let x_f = series(&run, "x_f")
+        .and_then(|v| v.first().copied())
+        .filter(|v| v.is_finite());
+    let st = series(&run, "max_h_l")
+        .map(|m| stages::detect(&run.times, m))
+        .unwrap_or_default();
+    let marks: Vec<f64> = [st.t_12, st.t_23, st.t_34]
+        .iter()
+        .flatten()
+        .map(|t| t.log10())
+        .collect();
+    draw_series(
+        &cols[0],
+        "levee front x_c (x_f dashed)",
+        "x_c",
+        &pick("x_c"),
+        x_f,
+        &[],
+    )?;
+    draw_series(
+        &cols[1],
+        "yielded band length L",
+        "L",
+        &pick("yielded_length"),
+        None,
+        &[],
+    )?;
+    draw_series(
+        &cols[2],
+        "max h_l (stage transitions dotted)",
+        "max h_l",
+        &pick("max_h_l"),
+        None,
+        &marks,
+    )?;
+    root.present().map_err(err)?;
+    Ok(())
+}
+
+/// Deposit volume of a run: `mass_u(0) - film * width` (the `x_f` diagnostic gives it too).
+fn initial_volume(run: &RunFile, grid: &Grid) -> f64 {
+    let scene = Scene::from_toml_str(&run.scene_toml, &[]).unwrap_or_default();
+    let film_volume = scene.regularisation.film * grid.dx * grid.cells() as f64;
+    series(run, "mass_u")
+        .and_then(|v| v.first().copied())
+        .map(|m| m - film_volume)
+        .filter(|v| *v > 0.0)
+        .unwrap_or(1.0)
+}
+
+fn fmt_t(t: f64) -> String {
+    if t == 0.0 {
+        "0".into()
+    } else if (1e-2..1e5).contains(&t.abs()) {
+        format!("{}", (t * 1e4).round() / 1e4)
+    } else {
+        format!("{t:.3e}")
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn draw_profile(
+    area: &DrawingArea<BitMapBackend, Shift>,
+    caption: &str,
+    x: &[f64],
+    hu: &[f64],
+    hl: &[f64],
+    yielded: &[bool],
+    (x0, x1): (f64, f64),
+    y_top: f64,
+) -> Result<(), String> {
+    let mut chart = ChartBuilder::on(area)
+        .caption(caption, ("sans-serif", 16))
+        .margin(6)
+        .x_label_area_size(26)
+        .y_label_area_size(44)
+        .build_cartesian_2d(x0..x1, 0.0..y_top)
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc("x")
+        .y_desc("height")
+        .label_style(("sans-serif", 12))
+        .draw()
+        .map_err(err)?;
+    let idx: Vec<usize> = (0..x.len()).filter(|&j| x[j] >= x0 && x[j] <= x1).collect();
+    if idx.is_empty() {
+        return Ok(());
+    }
+    let base = |f: &dyn Fn(usize) -> f64, g: &dyn Fn(usize) -> f64| -> Vec<(f64, f64)> {
+        let mut pts: Vec<(f64, f64)> = idx.iter().map(|&j| (x[j], f(j))).collect();
+        pts.extend(idx.iter().rev().map(|&j| (x[j], g(j))));
+        pts
+    };
+    let grains = base(&|j| hl[j], &|_| 0.0);
+    let liquid = base(&|j| hl[j] + hu[j], &|j| hl[j]);
+    chart
+        .draw_series(std::iter::once(Polygon::new(grains, SAND.filled())))
+        .map_err(err)?;
+    chart
+        .draw_series(std::iter::once(Polygon::new(liquid, LIQUID.filled())))
+        .map_err(err)?;
+    // yielded band: faces j+1/2 between cells j and j+1
+    let dx = if x.len() > 1 { x[1] - x[0] } else { 1.0 };
+    let bands = yielded
+        .iter()
+        .enumerate()
+        .filter(|(j, &y)| y && x[*j] >= x0 && x[*j] <= x1);
+    chart
+        .draw_series(bands.map(|(j, _)| {
+            let xm = x[j] + 0.5 * dx;
+            let top = 0.5 * (hl[j] + hl[j + 1]);
+            Rectangle::new(
+                [(xm - 0.5 * dx, 0.0), (xm + 0.5 * dx, top)],
+                YIELD.mix(0.55).filled(),
+            )
+        }))
+        .map_err(err)?;
+    chart
+        .draw_series(LineSeries::new(
+            idx.iter().map(|&j| (x[j], hl[j] + hu[j])),
+            BLACK.stroke_width(1),
+        ))
+        .map_err(err)?;
+    Ok(())
+}
+
+fn draw_series(
+    area: &DrawingArea<BitMapBackend, Shift>,
+    caption: &str,
+    y_desc: &str,
+    pts: &[(f64, f64)],
+    hline: Option<f64>,
+    vlines: &[f64],
+) -> Result<(), String> {
+    let xr = finite_range(pts.iter().map(|p| p.0)).unwrap_or((-2.0, 5.0));
+    let yr = finite_range(pts.iter().map(|p| p.1).chain(hline)).unwrap_or((0.0, 1.0));
+    let (y_lo, y_hi) = (yr.0, yr.1);
+    let mut chart = ChartBuilder::on(area)
+        .caption(caption, ("sans-serif", 15))
+        .margin(8)
+        .x_label_area_size(30)
+        .y_label_area_size(50)
+        .build_cartesian_2d(xr.0..xr.1.max(xr.0 + 1e-9), padded((y_lo, y_hi)))
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .x_desc("log10 t")
+        .y_desc(y_desc)
+        .label_style(("sans-serif", 12))
+        .draw()
+        .map_err(err)?;
+    let y_span = padded((y_lo, y_hi));
+    for &v in vlines {
+        chart
+            .draw_series(DashedLineSeries::new(
+                vec![(v, y_span.start), (v, y_span.end)],
+                3,
+                4,
+                RGBColor(120, 120, 120).stroke_width(1),
+            ))
+            .map_err(err)?;
+    }
+    if let Some(h) = hline {
+        chart
+            .draw_series(DashedLineSeries::new(
+                vec![(xr.0, h), (xr.1, h)],
+                6,
+                4,
+                RED.stroke_width(2),
+            ))
+            .map_err(err)?;
+    }
+    chart
+        .draw_series(LineSeries::new(pts.iter().copied(), BLACK.stroke_width(2)))
+        .map_err(err)?;
+    Ok(())
+}
+
+/// One series of the fig-8a plot.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepSeries {
+    pub shape: String,
+    pub alpha: f64,
+    /// `(mu_s, trapped fraction)`, sorted by `mu_s`.
+    pub points: Vec<(f64, f64)>,
+}
+
+/// Group a summary CSV's rows into series by shape and α (column `trapped_fraction`).
+pub fn sweep_series(csv: &str) -> Result<Vec<SweepSeries>, String> {
+    let (header, rows) = crate::sweep::read_csv(csv);
+    let col = |name: &str| {
+        header
+            .iter()
+            .position(|h| h == name)
+            .ok_or_else(|| format!("summary has no column {name:?}"))
+    };
+    let (c_shape, c_alpha, c_mu, c_tf) = (
+        col("shape")?,
+        col("alpha")?,
+        col("mu_s")?,
+        col("trapped_fraction")?,
+    );
+    let mut out: Vec<SweepSeries> = Vec::new();
+    for r in rows {
+        let get = |c: usize| r.get(c).cloned().unwrap_or_default();
+        let num = |c: usize| get(c).parse::<f64>().unwrap_or(f64::NAN);
+        let (shape, alpha) = (get(c_shape), num(c_alpha));
+        let p = (num(c_mu), num(c_tf));
+        match out
+            .iter_mut()
+            .find(|s| s.shape == shape && s.alpha == alpha)
+        {
+            Some(s) => s.points.push(p),
+            None => out.push(SweepSeries {
+                shape,
+                alpha,
+                points: vec![p],
+            }),
+        }
+    }
+    for s in &mut out {
+        s.points.sort_by(|a, b| a.0.total_cmp(&b.0));
+    }
+    Ok(out)
+}
+
+/// Plot a sweep summary CSV as fig 8a: trapped fraction (%) against μ_s.
+pub fn plot_sweep(summary: &Path, out: &Path) -> Result<(), String> {
+    font()?;
+    let text =
+        std::fs::read_to_string(summary).map_err(|e| format!("{}: {e}", summary.display()))?;
+    let series = sweep_series(&text)?;
+    let mu = finite_range(series.iter().flat_map(|s| s.points.iter().map(|p| p.0)))
+        .unwrap_or((0.0, 0.4));
+    let root = BitMapBackend::new(out, (800, 560)).into_drawing_area();
+    root.fill(&WHITE).map_err(err)?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption("trapped fraction at late time (fig 8a)", ("sans-serif", 20))
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(56)
+        .build_cartesian_2d(padded(mu), 0.0..105.0)
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .x_desc("mu_s")
+        .y_desc("trapped fraction (%)")
+        .label_style(("sans-serif", 14))
+        .draw()
+        .map_err(err)?;
+    let first_alpha = series.iter().map(|s| s.alpha).fold(f64::INFINITY, f64::min);
+    for s in &series {
+        let color = match s.shape.as_str() {
+            "triangle" => RED,
+            "quartic" => BLUE,
+            _ => GREEN,
+        };
+        let pts: Vec<(f64, f64)> = s
+            .points
+            .iter()
+            .map(|&(m, f)| (m, 100.0 * f))
+            .filter(|p| p.1.is_finite())
+            .collect();
+        let label = format!(
+            "{}, alpha = {} ({})",
+            s.shape,
+            s.alpha,
+            if s.alpha == first_alpha {
+                "crosses"
+            } else {
+                "circles"
+            }
+        );
+        chart
+            .draw_series(LineSeries::new(pts.clone(), color.mix(0.4).stroke_width(1)))
+            .map_err(err)?;
+        if s.alpha == first_alpha {
+            chart
+                .draw_series(pts.iter().map(|&p| Cross::new(p, 6, color.stroke_width(2))))
+                .map_err(err)?
+                .label(label)
+                .legend(move |(x, y)| Cross::new((x + 10, y), 6, color.stroke_width(2)));
+        } else {
+            chart
+                .draw_series(
+                    pts.iter()
+                        .map(|&p| Circle::new(p, 6, color.stroke_width(2))),
+                )
+                .map_err(err)?
+                .label(label)
+                .legend(move |(x, y)| Circle::new((x + 10, y), 6, color.stroke_width(2)));
+        }
+    }
+    chart
+        .configure_series_labels()
+        .label_font(("sans-serif", 14))
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::LowerRight)
+        .draw()
+        .map_err(err)?;
+    root.present().map_err(err)?;
+    Ok(())
+}
+
+/// `levee plot FILE [--times ...] [-o out.png]`: a run file or a sweep's summary CSV.
+pub fn cli(
+    file: &Path,
+    times: &[f64],
+    output: Option<std::path::PathBuf>,
+) -> std::process::ExitCode {
+    let out = output.unwrap_or_else(|| file.with_extension("png"));
+    let is_csv = file.extension().is_some_and(|e| e == "csv");
+    let r = if is_csv {
+        plot_sweep(file, &out)
+    } else {
+        plot_run(file, times, &out)
+    };
+    match r {
+        Ok(()) => {
+            eprintln!("wrote {}", out.display());
+            std::process::ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("levee plot: {e}");
+            std::process::ExitCode::from(2)
+        }
+    }
+}

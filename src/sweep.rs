@@ -1,0 +1,548 @@
+//! Parameter sweeps: a scene's optional `[sweep]` section lists values of `mu_s`, `alpha` and
+//! the deposit `shape`; the members are the scenes of every combination (the section itself
+//! removed), each an independent run.
+//!
+//! * `levee sweep SCENE` runs the members in parallel (rayon; one thread per core unless
+//!   `--threads N`), one HDF5 file per member in the output directory, and writes the
+//!   summary table `summary.csv`. A member whose file is complete and was made from the same
+//!   member scene is not recomputed, so an interrupted sweep resumes where it stopped.
+//! * `levee sweep SCENE --plan DIR` writes, instead, one scene file per member, the list of
+//!   their `levee run` commands (`commands.txt`) and a Slurm job-array script (`sweep.slurm`,
+//!   one array task per member); after the cluster has run them, `levee sweep --collect DIR`
+//!   builds the same summary table from the members' HDF5 files.
+//!
+//! With `equal_volume = true` (default) a member whose shape differs from the base scene's gets
+//! the deposit height that keeps the base deposit's volume (same half-width), as figs 7 and 8a
+//! compare triangular and quartic deposits of the same volume.
+
+use crate::diagnostics::DIAGNOSTICS;
+use crate::initial::shape_volume;
+use crate::output::RunFile;
+use crate::run::{run_scene, RunOptions};
+use crate::scene::{Scene, Shape};
+use crate::stages;
+use serde::{Deserialize, Serialize};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// `[sweep]`: the values swept over; an empty or missing list keeps the base scene's value.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Sweep {
+    /// Values of `physics.mu_s`.
+    pub mu_s: Vec<f64>,
+    /// Values of `physics.alpha`.
+    pub alpha: Vec<f64>,
+    /// Deposit shapes.
+    pub shape: Vec<Shape>,
+    /// Keep the base deposit's volume when the shape changes (by scaling the height).
+    pub equal_volume: bool,
+}
+
+impl Default for Sweep {
+    fn default() -> Self {
+        Sweep {
+            mu_s: Vec::new(),
+            alpha: Vec::new(),
+            shape: Vec::new(),
+            equal_volume: true,
+        }
+    }
+}
+
+/// The keys of `[sweep]`, for the scene's list of known keys.
+pub const SWEEP_KEYS: &[&str] = &["mu_s", "alpha", "shape", "equal_volume"];
+
+impl Sweep {
+    /// Check the values; errors are `(dotted field, value, reason)`.
+    pub fn check(&self) -> Result<(), (String, String, String)> {
+        for (i, &v) in self.mu_s.iter().enumerate() {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err((
+                    format!("sweep.mu_s[{i}]"),
+                    v.to_string(),
+                    "must be a finite number >= 0".into(),
+                ));
+            }
+        }
+        for (i, &v) in self.alpha.iter().enumerate() {
+            if !(v.is_finite() && v > 0.0) {
+                return Err((
+                    format!("sweep.alpha[{i}]"),
+                    v.to_string(),
+                    "must be a finite number > 0".into(),
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Short text for a number in a member name: `0.05` → `0.05`, `10` → `10`.
+fn num(v: f64) -> String {
+    let s = format!("{v}");
+    s.replace('+', "")
+}
+
+fn shape_name(s: Shape) -> &'static str {
+    match s {
+        Shape::Triangle => "triangle",
+        Shape::Quartic => "quartic",
+        Shape::Parabola => "parabola",
+    }
+}
+
+/// One member of a sweep.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Member {
+    /// Member name (also its scene's `name` and file stem).
+    pub name: String,
+    pub scene: Scene,
+}
+
+/// The members of a scene's sweep (the scene itself, if it has no `[sweep]`), in the order
+/// shape, alpha, mu_s (mu_s varying fastest).
+pub fn members(base: &Scene) -> Vec<Member> {
+    let sw = base.sweep.clone().unwrap_or_default();
+    let or_base = |v: &Vec<f64>, b: f64| if v.is_empty() { vec![b] } else { v.clone() };
+    let mus = or_base(&sw.mu_s, base.physics.mu_s);
+    let alphas = or_base(&sw.alpha, base.physics.alpha);
+    let shapes = if sw.shape.is_empty() {
+        vec![base.deposit.shape]
+    } else {
+        sw.shape.clone()
+    };
+    let base_volume = shape_volume(&base.deposit);
+    let mut out = Vec::new();
+    for &shape in &shapes {
+        for &alpha in &alphas {
+            for &mu in &mus {
+                let mut s = base.clone();
+                s.sweep = None;
+                s.physics.mu_s = mu;
+                s.physics.alpha = alpha;
+                if shape != base.deposit.shape {
+                    s.deposit.shape = shape;
+                    if sw.equal_volume && s.deposit.profile.is_none() {
+                        let unit = shape_volume(&crate::scene::Deposit {
+                            height: 1.0,
+                            ..s.deposit.clone()
+                        });
+                        s.deposit.height = base_volume / unit;
+                    }
+                }
+                let name = format!(
+                    "{}-{}-alpha{}-mu{}",
+                    base.name,
+                    shape_name(shape),
+                    num(alpha),
+                    num(mu)
+                );
+                s.name = name.clone();
+                s.output.file = None;
+                out.push(Member { name, scene: s });
+            }
+        }
+    }
+    out
+}
+
+/// One row of the summary table.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SummaryRow {
+    pub member: String,
+    pub mu_s: f64,
+    pub alpha: f64,
+    pub shape: String,
+    pub status: String,
+    /// Last output time.
+    pub t: f64,
+    /// The diagnostics at the last output time, in the order of [`DIAGNOSTICS`].
+    pub last: Vec<f64>,
+    /// Stage transitions `t_12, t_23, t_34` (NaN if not reached).
+    pub stages: [f64; 3],
+    pub file: PathBuf,
+}
+
+/// Read a member's summary row from its run file.
+pub fn summary_row(path: &Path) -> Result<SummaryRow, String> {
+    let run = RunFile::open(path).map_err(|e| e.to_string())?;
+    let scene = Scene::from_toml_str(&run.scene_toml, &[])
+        .map_err(|e| format!("{}: stored scene: {e}", path.display()))?;
+    let col = |name: &str| {
+        run.diagnostics
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, v)| v.as_slice())
+    };
+    let last: Vec<f64> = DIAGNOSTICS
+        .iter()
+        .map(|(n, _, _)| col(n).and_then(|v| v.last().copied()).unwrap_or(f64::NAN))
+        .collect();
+    let st = col("max_h_l")
+        .map(|m| stages::detect(&run.times, m))
+        .unwrap_or_default();
+    let named = st.named();
+    Ok(SummaryRow {
+        member: scene.name.clone(),
+        mu_s: scene.physics.mu_s,
+        alpha: scene.physics.alpha,
+        shape: shape_name(scene.deposit.shape).to_string(),
+        status: run.status.clone(),
+        t: run.times.last().copied().unwrap_or(f64::NAN),
+        last,
+        stages: [named[0].1, named[1].1, named[2].1],
+        file: path.to_path_buf(),
+    })
+}
+
+/// The summary table as CSV: member, parameters, status, last time, every diagnostic at the
+/// last time, stage transitions, file.
+pub fn summary_csv(rows: &[SummaryRow]) -> String {
+    let mut out = String::from("member,shape,mu_s,alpha,status,t");
+    for (n, _, _) in DIAGNOSTICS.iter() {
+        out.push(',');
+        out.push_str(n);
+    }
+    out.push_str(",t_12,t_23,t_34,file\n");
+    for r in rows {
+        let _ = write!(
+            out,
+            "{},{},{},{},{},{}",
+            r.member,
+            r.shape,
+            r.mu_s,
+            r.alpha,
+            r.status.replace(',', ";"),
+            r.t
+        );
+        for v in r.last.iter().chain(&r.stages) {
+            let _ = write!(out, ",{v}");
+        }
+        let _ = writeln!(out, ",{}", r.file.display());
+    }
+    out
+}
+
+/// Parse a summary CSV back into `(header, rows of fields)`.
+pub fn read_csv(text: &str) -> (Vec<String>, Vec<Vec<String>>) {
+    let mut lines = text.lines();
+    let header = lines
+        .next()
+        .map(|l| l.split(',').map(str::to_string).collect())
+        .unwrap_or_default();
+    let rows = lines
+        .filter(|l| !l.trim().is_empty())
+        .map(|l| l.split(',').map(str::to_string).collect())
+        .collect();
+    (header, rows)
+}
+
+/// Whether a member's file is complete and was made from this member scene.
+pub fn is_done(path: &Path, scene: &Scene) -> bool {
+    match RunFile::open(path) {
+        Ok(run) => {
+            run.status == "complete"
+                && Scene::from_toml_str(&run.scene_toml, &[]).is_ok_and(|s| s == *scene)
+        }
+        Err(_) => false,
+    }
+}
+
+/// What `run_sweep` did.
+#[derive(Debug, Clone)]
+pub struct SweepReport {
+    pub rows: Vec<SummaryRow>,
+    /// Members skipped because their file was already complete.
+    pub skipped: usize,
+    /// Members that failed to run: `(member, message)`.
+    pub failed: Vec<(String, String)>,
+    pub summary: PathBuf,
+}
+
+/// Run every member (in parallel on `threads` threads; 0 = one per core) into `dir`, skipping
+/// finished members, and write `dir/summary.csv`.
+pub fn run_sweep(
+    base: &Scene,
+    dir: &Path,
+    threads: usize,
+    quiet: bool,
+) -> Result<SweepReport, String> {
+    use rayon::prelude::*;
+    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let members = members(base);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| e.to_string())?;
+    let results: Vec<(String, PathBuf, Result<bool, String>)> = pool.install(|| {
+        members
+            .par_iter()
+            .map(|m| {
+                let path = dir.join(format!("{}.h5", m.name));
+                if is_done(&path, &m.scene) {
+                    return (m.name.clone(), path, Ok(false));
+                }
+                let opts = RunOptions {
+                    output: Some(path.clone()),
+                    force: true,
+                    progress: false,
+                    interrupt: None,
+                };
+                let r = match run_scene(&m.scene, &opts) {
+                    Ok(s) if s.status.is_completed() => {
+                        if !quiet {
+                            eprintln!(
+                                "{}: complete, trapped fraction {:.4} ({:.1} s)",
+                                m.name, s.last.trapped_fraction, s.stats.wall_seconds
+                            );
+                        }
+                        Ok(true)
+                    }
+                    Ok(s) => Err(format!("{}", s.status)),
+                    Err(e) => Err(e.to_string()),
+                };
+                (m.name.clone(), path, r)
+            })
+            .collect()
+    });
+    let mut rows = Vec::new();
+    let mut failed = Vec::new();
+    let mut skipped = 0;
+    for (name, path, r) in results {
+        match r {
+            Ok(ran) => {
+                skipped += usize::from(!ran);
+                rows.push(summary_row(&path)?);
+            }
+            Err(e) => {
+                if let Ok(row) = summary_row(&path) {
+                    rows.push(row);
+                }
+                failed.push((name, e));
+            }
+        }
+    }
+    let summary = dir.join("summary.csv");
+    std::fs::write(&summary, summary_csv(&rows))
+        .map_err(|e| format!("{}: {e}", summary.display()))?;
+    Ok(SweepReport {
+        rows,
+        skipped,
+        failed,
+        summary,
+    })
+}
+
+/// Plan file names inside a plan directory.
+pub const COMMANDS_FILE: &str = "commands.txt";
+pub const SLURM_FILE: &str = "sweep.slurm";
+
+/// Write one scene file per member into `dir`, the `levee run` command of each member
+/// (`commands.txt`, one per line, run from `dir`) and a Slurm job-array script running line
+/// `SLURM_ARRAY_TASK_ID + 1` of it. Returns the member scene files.
+pub fn plan(base: &Scene, dir: &Path, levee: &str) -> Result<Vec<PathBuf>, String> {
+    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let members = members(base);
+    let mut files = Vec::new();
+    let mut commands = String::new();
+    for m in &members {
+        let scene_file = dir.join(format!("{}.toml", m.name));
+        let text = format!(
+            "# member {} of sweep {} (written by `levee sweep --plan`)\n{}",
+            m.name,
+            base.name,
+            m.scene.to_toml()
+        );
+        std::fs::write(&scene_file, text).map_err(|e| format!("{}: {e}", scene_file.display()))?;
+        let _ = writeln!(
+            commands,
+            "{levee} run {name}.toml -o {name}.h5 --force -q",
+            name = m.name
+        );
+        files.push(scene_file);
+    }
+    let cmd_path = dir.join(COMMANDS_FILE);
+    std::fs::write(&cmd_path, &commands).map_err(|e| format!("{}: {e}", cmd_path.display()))?;
+    let script = format!(
+        "#!/bin/bash\n\
+         # Slurm job array for sweep {name}: one task per member ({n} members).\n\
+         # Submit from this directory with `sbatch {SLURM_FILE}`; afterwards run\n\
+         # `levee sweep --collect <this directory>` to build summary.csv.\n\
+         #SBATCH --job-name={name}\n\
+         #SBATCH --array=0-{last}\n\
+         #SBATCH --ntasks=1\n\
+         #SBATCH --cpus-per-task=1\n\
+         #SBATCH --output=slurm-%A_%a.out\n\
+         set -euo pipefail\n\
+         cd \"${{SLURM_SUBMIT_DIR:-.}}\"\n\
+         line=$(sed -n \"$((SLURM_ARRAY_TASK_ID + 1))p\" {COMMANDS_FILE})\n\
+         echo \"$line\"\n\
+         eval \"$line\"\n",
+        name = base.name,
+        n = members.len(),
+        last = members.len().saturating_sub(1),
+    );
+    let slurm = dir.join(SLURM_FILE);
+    std::fs::write(&slurm, script).map_err(|e| format!("{}: {e}", slurm.display()))?;
+    Ok(files)
+}
+
+/// Build `dir/summary.csv` from the HDF5 files of the members listed in `dir/commands.txt`
+/// (or, without it, every `*.h5` in `dir`). Members without a readable file are reported as
+/// missing.
+pub fn collect(dir: &Path) -> Result<(PathBuf, Vec<SummaryRow>, Vec<String>), String> {
+    let cmd_path = dir.join(COMMANDS_FILE);
+    let files: Vec<PathBuf> = match std::fs::read_to_string(&cmd_path) {
+        Ok(text) => text
+            .lines()
+            .filter_map(|l| {
+                let mut it = l.split_whitespace();
+                it.position(|w| w == "-o")?;
+                it.next().map(|f| dir.join(f))
+            })
+            .collect(),
+        Err(_) => {
+            let mut v: Vec<PathBuf> = std::fs::read_dir(dir)
+                .map_err(|e| format!("{}: {e}", dir.display()))?
+                .filter_map(|e| e.ok().map(|e| e.path()))
+                .filter(|p| p.extension().is_some_and(|x| x == "h5"))
+                .collect();
+            v.sort();
+            v
+        }
+    };
+    let mut rows = Vec::new();
+    let mut missing = Vec::new();
+    for f in files {
+        match summary_row(&f) {
+            Ok(r) => rows.push(r),
+            Err(e) => missing.push(e),
+        }
+    }
+    let summary = dir.join("summary.csv");
+    std::fs::write(&summary, summary_csv(&rows))
+        .map_err(|e| format!("{}: {e}", summary.display()))?;
+    Ok((summary, rows, missing))
+}
+
+/// Arguments of `levee sweep`.
+#[derive(Debug, Clone, Default)]
+pub struct SweepArgs {
+    pub scene: Option<PathBuf>,
+    pub set: Vec<String>,
+    pub out: Option<PathBuf>,
+    pub threads: usize,
+    pub plan: Option<PathBuf>,
+    pub collect: Option<PathBuf>,
+    pub levee: Option<String>,
+}
+
+fn print_rows(rows: &[SummaryRow]) {
+    println!(
+        "{:<44} {:>6} {:>6} {:>9} {:>9} {:>9}  status",
+        "member", "mu_s", "alpha", "trapped", "inside", "outside"
+    );
+    let col = |r: &SummaryRow, name: &str| {
+        DIAGNOSTICS
+            .iter()
+            .position(|(n, _, _)| *n == name)
+            .map_or(f64::NAN, |i| r.last[i])
+    };
+    for r in rows {
+        println!(
+            "{:<44} {:>6} {:>6} {:>9.4} {:>9.4} {:>9.4}  {}",
+            r.member,
+            r.mu_s,
+            r.alpha,
+            col(r, "trapped_fraction"),
+            col(r, "inside_crests"),
+            col(r, "outside_crests"),
+            r.status
+        );
+    }
+}
+
+/// `levee sweep`: run, plan or collect. Exit code 2 for bad input, 1 if a member failed.
+pub fn cli(a: SweepArgs) -> std::process::ExitCode {
+    use std::process::ExitCode;
+    if let Some(dir) = &a.collect {
+        return match collect(dir) {
+            Ok((summary, rows, missing)) => {
+                print_rows(&rows);
+                for m in &missing {
+                    eprintln!("missing: {m}");
+                }
+                eprintln!("wrote {} ({} members)", summary.display(), rows.len());
+                if missing.is_empty() {
+                    ExitCode::SUCCESS
+                } else {
+                    ExitCode::from(1)
+                }
+            }
+            Err(e) => {
+                eprintln!("levee sweep --collect: {e}");
+                ExitCode::from(2)
+            }
+        };
+    }
+    let Some(path) = &a.scene else {
+        eprintln!("levee sweep: give a scene file with a [sweep] section (or --collect DIR)");
+        return ExitCode::from(2);
+    };
+    let scene = match Scene::from_file(path, &a.set) {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("levee sweep: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    if let Some(dir) = &a.plan {
+        let levee = a.levee.clone().unwrap_or_else(|| {
+            std::env::current_exe()
+                .map(|p| p.display().to_string())
+                .unwrap_or_else(|_| "levee".into())
+        });
+        return match plan(&scene, dir, &levee) {
+            Ok(files) => {
+                eprintln!(
+                    "wrote {} member scenes, {} and {} into {}",
+                    files.len(),
+                    COMMANDS_FILE,
+                    SLURM_FILE,
+                    dir.display()
+                );
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                eprintln!("levee sweep --plan: {e}");
+                ExitCode::from(1)
+            }
+        };
+    }
+    let dir = a.out.clone().unwrap_or_else(|| PathBuf::from(&scene.name));
+    match run_sweep(&scene, &dir, a.threads, false) {
+        Ok(rep) => {
+            print_rows(&rep.rows);
+            eprintln!(
+                "wrote {} ({} members, {} already done, {} failed)",
+                rep.summary.display(),
+                rep.rows.len(),
+                rep.skipped,
+                rep.failed.len()
+            );
+            for (m, e) in &rep.failed {
+                eprintln!("failed: {m}: {e}");
+            }
+            if rep.failed.is_empty() {
+                ExitCode::SUCCESS
+            } else {
+                ExitCode::from(1)
+            }
+        }
+        Err(e) => {
+            eprintln!("levee sweep: {e}");
+            ExitCode::from(1)
+        }
+    }
+}

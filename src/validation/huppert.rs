@@ -1,0 +1,276 @@
+//! Case 1: the similarity solution of Huppert (1982) for a viscous current on a rigid bed.
+//!
+//! Where the bed never yields (|∂H/∂x| < μ_s everywhere) the granular layer stays flat and
+//! the liquid obeys `h_t = α (h³ h_x)_x` (flux `−α h_u³ ∂H/∂x`, eq. 2.12 with F = 0). With
+//! `∫ h dx = V` (both sides) the solution from a point release is
+//!
+//! ```text
+//! h(x, t) = (V² / (α t))^{1/5} (3/10)^{1/3} (η_f² − η²)_+^{1/3},   η = x / (α V³ t)^{1/5},
+//! ```
+//!
+//! found by substituting `h = t^{-1/5} F(η)`: `(F³F')' = −(ηF)'/5`, so `F²F' = −η/5` and
+//! `F³ = (3/10)(η_f² − η²)`. Volume fixes `η_f = [(3/10)^{1/3} B]^{−3/5} ≈ 0.9313`, with
+//! `B = ∫_{−1}^{1} (1 − u²)^{1/3} du = B(1/2, 4/3) ≈ 1.6826`; the front is
+//! `x_f = η_f (α V³ t)^{1/5}`.
+
+use super::cases::Case;
+use super::report::{CaseResult, Plot, Table, Val};
+use super::{scene_with, solve_setup};
+use crate::model::TwoLayerModel;
+use crate::run::Setup;
+use levee_solvers::{Bdf, BdfSettings};
+
+/// `B = ∫_{−1}^{1} (1 − u²)^{1/3} du`, by Simpson's rule on `u = sin θ` (smooth integrand).
+pub fn beta_integral() -> f64 {
+    let n = 4000;
+    let h = std::f64::consts::PI / n as f64;
+    let f = |k: usize| {
+        let th = -std::f64::consts::FRAC_PI_2 + k as f64 * h;
+        th.cos().max(0.0).powf(5.0 / 3.0)
+    };
+    let mut s = f(0) + f(n);
+    for k in 1..n {
+        s += f(k) * if k % 2 == 1 { 4.0 } else { 2.0 };
+    }
+    s * h / 3.0
+}
+
+/// The similarity solution of volume `volume` for viscosity ratio `alpha`.
+#[derive(Debug, Clone, Copy)]
+pub struct Huppert {
+    pub volume: f64,
+    pub alpha: f64,
+    /// `η_f`.
+    pub eta_f: f64,
+}
+
+impl Huppert {
+    pub fn new(volume: f64, alpha: f64) -> Self {
+        let eta_f = (0.3f64.cbrt() * beta_integral()).powf(-0.6);
+        Huppert {
+            volume,
+            alpha,
+            eta_f,
+        }
+    }
+    fn length(&self, t: f64) -> f64 {
+        (self.alpha * self.volume.powi(3) * t).powf(0.2)
+    }
+    /// Front position at time `t`.
+    pub fn front(&self, t: f64) -> f64 {
+        self.eta_f * self.length(t)
+    }
+    /// Thickness at `x`, `t`.
+    pub fn h(&self, x: f64, t: f64) -> f64 {
+        let eta = x / self.length(t);
+        let scale = (self.volume * self.volume / (self.alpha * t)).powf(0.2);
+        scale * 0.3f64.cbrt() * (self.eta_f * self.eta_f - eta * eta).max(0.0).cbrt()
+    }
+    /// Where the thickness equals `theta` (> 0, below the centre height), `x > 0`.
+    pub fn position_of(&self, theta: f64, t: f64) -> f64 {
+        let scale = (self.volume * self.volume / (self.alpha * t)).powf(0.2);
+        let f3 = (theta / scale).powi(3) / 0.3;
+        (self.eta_f * self.eta_f - f3).max(0.0).sqrt() * self.length(t)
+    }
+    /// Cell averages on cells centred at `x` of width `dx` (16-point midpoint rule).
+    pub fn cell_averages(&self, x: &[f64], dx: f64, t: f64) -> Vec<f64> {
+        let m = 16;
+        x.iter()
+            .map(|&xc| {
+                (0..m)
+                    .map(|k| self.h(xc - 0.5 * dx + (k as f64 + 0.5) * dx / m as f64, t))
+                    .sum::<f64>()
+                    / m as f64
+            })
+            .collect()
+    }
+}
+
+/// Position on the right side where `h` (film removed) falls through `theta`, linearly
+/// interpolated between cell centres.
+pub fn crossing(x: &[f64], h: &[f64], theta: f64) -> f64 {
+    let j = match h.iter().rposition(|&v| v > theta) {
+        Some(j) if j + 1 < h.len() => j,
+        _ => return f64::NAN,
+    };
+    let (a, b) = (h[j], h[j + 1]);
+    x[j] + (a - theta) / (a - b) * (x[j + 1] - x[j])
+}
+
+/// Run the case: for each grid, start from the exact solution at `t0` and compare at
+/// `t0 + tau`.
+pub fn run(case: &Case) -> Result<CaseResult, String> {
+    let grids = case.f64s("grids")?;
+    let t0 = case.f64("t0")?;
+    let taus = case.f64s("tau")?;
+    let volume = case.f64("volume")?;
+    let theta = case.f64("front_threshold")?;
+    let rtol = case.f64("rtol")?;
+    let mut res = CaseResult::new(case);
+    let mut table = Table::new(
+        "huppert",
+        &[
+            "dx",
+            "t",
+            "L1_error_rel",
+            "front_num",
+            "front_exact",
+            "front_error",
+            "max_slope",
+            "max_bed_change",
+            "steps",
+            "wall_s",
+        ],
+    );
+    let mut finals: Vec<(f64, f64, f64)> = vec![];
+    let mut profile_plot = Plot::new(
+        "huppert_profile.png",
+        "Huppert similarity solution: h_u - film at the last time",
+        "x",
+        "h",
+    );
+    let exact_t = t0 + taus.last().copied().unwrap_or(0.0);
+    for &dx in &grids {
+        let mut set = case.set.clone();
+        set.push(format!("domain.dx={dx}"));
+        let scene = scene_with(&set)?;
+        let mut setup = Setup::new(&scene).map_err(|e| e.to_string())?;
+        let alpha = scene.physics.alpha;
+        let film = scene.regularisation.film;
+        let exact = Huppert::new(volume, alpha);
+        let grid = setup.model.grid.clone();
+        let dep = exact.cell_averages(&grid.x, grid.dx, t0);
+        setup.initial.deposit_volume = grid.integrate(&dep);
+        setup.initial.h_u = dep.iter().map(|d| d + film).collect();
+        let y0 = setup.y0();
+        let integ = Bdf::new(BdfSettings {
+            rtol,
+            atol: rtol * 1e-2,
+            ..BdfSettings::default()
+        });
+        let solved = solve_setup(&setup, &y0, &integ, &taus, 3600.0);
+        if !solved.outcome.status.is_completed() {
+            return Err(format!("huppert dx = {dx}: {}", solved.outcome.status));
+        }
+        for (k, tau) in solved.times.iter().enumerate() {
+            let t = t0 + tau;
+            let (h_u, h_l) = TwoLayerModel::unpack(&solved.states[k]);
+            let h: Vec<f64> = h_u.iter().map(|v| v - film).collect();
+            let ex = exact.cell_averages(&grid.x, grid.dx, t);
+            let l1 = h.iter().zip(&ex).map(|(a, b)| (a - b).abs()).sum::<f64>() * grid.dx / volume;
+            let right = crossing(&grid.x, &h, theta);
+            let rev_x: Vec<f64> = grid.x.iter().rev().map(|x| -x).collect();
+            let rev_h: Vec<f64> = h.iter().rev().copied().collect();
+            let left = crossing(&rev_x, &rev_h, theta);
+            let front = 0.5 * (right + left);
+            let front_ex = exact.position_of(theta, t);
+            let hh: Vec<f64> = h_u.iter().zip(&h_l).map(|(a, b)| a + b).collect();
+            let slope = hh
+                .windows(2)
+                .map(|w| ((w[1] - w[0]) / grid.dx).abs())
+                .fold(0.0, f64::max);
+            let bed = h_l
+                .iter()
+                .map(|v| (v - scene.bed.thickness).abs())
+                .fold(0.0, f64::max);
+            let ferr = (front - front_ex).abs() / front_ex;
+            table.row(vec![
+                Val::F(dx),
+                Val::F(t),
+                Val::F(l1),
+                Val::F(front),
+                Val::F(front_ex),
+                Val::F(ferr),
+                Val::F(slope),
+                Val::F(bed),
+                Val::I(solved.stats().steps),
+                Val::F(solved.wall),
+            ]);
+            if k + 1 == solved.times.len() {
+                finals.push((dx, l1, ferr));
+                res.metric(
+                    &format!("max_slope_over_mu_s_dx{dx}"),
+                    slope / scene.physics.mu_s,
+                );
+                res.metric(&format!("bed_change_dx{dx}"), bed);
+                profile_plot.series(
+                    &format!("dx = {dx}"),
+                    grid.x.iter().copied().zip(h.iter().copied()).collect(),
+                );
+                if dx == grids[grids.len() - 1] {
+                    profile_plot.series(
+                        "exact",
+                        grid.x.iter().copied().zip(ex.iter().copied()).collect(),
+                    );
+                }
+            }
+        }
+    }
+    let exact = Huppert::new(volume, 1.0);
+    res.note(&format!(
+        "Exact solution: h = (V²/(α t))^(1/5) (3/10)^(1/3) (η_f² − η²)^(1/3), η = x/(α V³ t)^(1/5), \
+         η_f = [(3/10)^(1/3) B(1/2,4/3)]^(−3/5) = {:.6} (B = {:.6}); x_f = η_f (α V³ t)^(1/5). \
+         Started from the exact cell averages at t0 = {t0} (V = {volume}); compared at t = {exact_t}. \
+         Error: L1 of (h_u − film − exact cell average) over V; front: position where h − film = {theta}, \
+         both sides averaged, relative to the exact position.",
+        exact.eta_f,
+        beta_integral()
+    ));
+    let mut order_table = Table::new(
+        "huppert_order",
+        &["dx_coarse", "dx_fine", "order_L1", "order_front"],
+    );
+    for w in finals.windows(2) {
+        let p = (w[0].1 / w[1].1).log2();
+        let q = (w[0].2 / w[1].2).log2();
+        order_table.row(vec![Val::F(w[0].0), Val::F(w[1].0), Val::F(p), Val::F(q)]);
+    }
+    if let Some(&(_, l1, fe)) = finals.last() {
+        res.metric("l1_error_finest", l1);
+        res.metric("front_error_finest", fe);
+    }
+    if finals.len() >= 2 {
+        let n = finals.len();
+        res.metric(
+            "order_l1_finest_pair",
+            (finals[n - 2].1 / finals[n - 1].1).log2(),
+        );
+        let order_all = (finals[0].1 / finals[n - 1].1).log2() / (n - 1) as f64;
+        res.metric("order_l1_mean", order_all);
+    }
+    res.tables.push(table);
+    res.tables.push(order_table);
+    res.plots.push(profile_plot);
+    Ok(res)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn similarity_solution_has_its_volume_and_front() {
+        let e = Huppert::new(1.7, 2.0);
+        assert!((beta_integral() - 1.682_6).abs() < 1e-3);
+        let t = 3.0;
+        let xf = e.front(t);
+        let n = 20000;
+        let dx = 2.0 * xf / n as f64;
+        let v: f64 = (0..n)
+            .map(|k| e.h(-xf + (k as f64 + 0.5) * dx, t) * dx)
+            .sum();
+        assert!((v - 1.7).abs() < 1e-4, "volume {v}");
+        assert_eq!(e.h(1.0001 * xf, t), 0.0);
+        let x = e.position_of(0.05, t);
+        assert!((e.h(x, t) - 0.05).abs() < 1e-12);
+        // residual of h_t = α (h³ h_x)_x at an interior point
+        let (x, dt, d) = (0.3 * xf, 1e-4, 1e-3);
+        let ht = (e.h(x, t + dt) - e.h(x, t - dt)) / (2.0 * dt);
+        let q = |x: f64| e.h(x, t).powi(3) * (e.h(x + d, t) - e.h(x - d, t)) / (2.0 * d);
+        let rhs = 2.0 * (q(x + d) - q(x - d)) / (2.0 * d);
+        assert!(
+            (ht - rhs).abs() < 1e-4 * ht.abs().max(1e-3),
+            "{ht} vs {rhs}"
+        );
+    }
+}

@@ -1,0 +1,316 @@
+//! The validation suite (`levee validate`) and the work–precision study (`levee converge`).
+//!
+//! Each case is a scene (overrides of the default scene) plus the bounds its measured errors
+//! must meet, as data in `validation/cases/*.toml` (embedded in the binary, so the suite runs
+//! from any directory). [`suite::run_suite`] runs them in the fast or the full mode and
+//! [`report::write_report`] writes `REPORT.md`, a CSV of every table and the PNG plots.
+//! `tests/validation_fast.rs` runs the fast mode and fails if a bound is crossed.
+
+pub mod cases;
+pub mod converge;
+pub mod huppert;
+pub mod plots;
+pub mod report;
+pub mod suite;
+
+use crate::model::TwoLayerModel;
+use crate::run::Setup;
+use crate::scene::{Scene, DEFAULT_SCENE_TOML};
+use levee_solvers::{Integrator, Observer, Outcome, Problem, Statistics};
+use std::ops::ControlFlow;
+use std::time::Instant;
+
+/// The default scene with `set` overrides (`section.key=value`).
+pub fn scene_with(set: &[String]) -> Result<Scene, String> {
+    Scene::from_toml_str(DEFAULT_SCENE_TOML, set).map_err(|e| e.to_string())
+}
+
+/// A finished in-memory solve: the states at the requested times.
+pub struct Solved {
+    pub outcome: Outcome,
+    pub times: Vec<f64>,
+    pub states: Vec<Vec<f64>>,
+    /// Wall seconds of the whole `integrate` call.
+    pub wall: f64,
+    /// Time at which the state left `|y| < 1e3` (or became non-finite): a blown-up solve.
+    pub diverged_at: Option<f64>,
+    /// The wall-time limit stopped the solve.
+    pub timed_out: bool,
+}
+
+impl Solved {
+    pub fn stats(&self) -> &Statistics {
+        &self.outcome.stats
+    }
+    /// The recorded state at time `t` (exact match within 1e-9 relative).
+    pub fn at(&self, t: f64) -> Option<&[f64]> {
+        self.times
+            .iter()
+            .position(|&s| (s - t).abs() <= 1e-9 * t.abs().max(1e-300))
+            .map(|k| self.states[k].as_slice())
+    }
+}
+
+/// Records outputs and stops a solve once `limit` wall seconds have passed.
+struct TimedRecorder {
+    times: Vec<f64>,
+    states: Vec<Vec<f64>>,
+    start: Instant,
+    limit: f64,
+    diverged_at: Option<f64>,
+    timed_out: bool,
+}
+
+impl Observer for TimedRecorder {
+    fn output(&mut self, t: f64, y: &[f64]) -> Result<(), String> {
+        self.times.push(t);
+        self.states.push(y.to_vec());
+        Ok(())
+    }
+    fn step(&mut self, t: f64, _h: f64, y: &[f64], s: &Statistics) -> ControlFlow<()> {
+        if y.iter().any(|v| !(v.abs() < 1e3)) {
+            self.diverged_at = Some(t);
+            return ControlFlow::Break(());
+        }
+        if s.steps % 64 == 0 && self.start.elapsed().as_secs_f64() > self.limit {
+            self.timed_out = true;
+            return ControlFlow::Break(());
+        }
+        ControlFlow::Continue(())
+    }
+}
+
+/// Integrate `setup`'s model from `y0` to the last of `times` with `integ`, recording the states
+/// at `times` (sorted, > 0). `wall_limit` seconds interrupts the solve (`Status::Interrupted`).
+pub fn solve_setup(
+    setup: &Setup,
+    y0: &[f64],
+    integ: &dyn Integrator,
+    times: &[f64],
+    wall_limit: f64,
+) -> Solved {
+    let t_end = *times.last().expect("at least one output time");
+    let mut rec = TimedRecorder {
+        times: vec![],
+        states: vec![],
+        start: Instant::now(),
+        limit: wall_limit,
+        diverged_at: None,
+        timed_out: false,
+    };
+    let clock = Instant::now();
+    let outcome = integ.integrate(
+        &Problem {
+            system: &setup.model,
+            y0,
+            t0: 0.0,
+            t_end,
+            output_times: times,
+        },
+        &mut rec,
+    );
+    let diverged_at = rec.diverged_at.or(match &outcome.status {
+        levee_solvers::Status::NonFiniteState(i) => Some(i.t),
+        _ => None,
+    });
+    Solved {
+        outcome,
+        times: rec.times,
+        states: rec.states,
+        wall: clock.elapsed().as_secs_f64(),
+        diverged_at,
+        timed_out: rec.timed_out,
+    }
+}
+
+/// Build the setup of `scene` and solve it with `integ`.
+pub fn solve(
+    scene: &Scene,
+    integ: &dyn Integrator,
+    times: &[f64],
+    wall_limit: f64,
+) -> Result<(Setup, Solved), String> {
+    let setup = Setup::new(scene).map_err(|e| e.to_string())?;
+    let y0 = setup.y0();
+    let solved = solve_setup(&setup, &y0, integ, times, wall_limit);
+    Ok((setup, solved))
+}
+
+/// L1 distance of two states (both layers), `Σ (|Δh_u| + |Δh_l|) Δx`.
+pub fn l1_distance(a: &[f64], b: &[f64], dx: f64) -> f64 {
+    a.iter().zip(b).map(|(x, y)| (x - y).abs()).sum::<f64>() * dx
+}
+
+/// Restrict a state on a grid of `2N` cells to `N` cells by averaging pairs (exact for cell
+/// averages when the coarse faces are every other fine face).
+pub fn restrict(fine: &[f64]) -> Vec<f64> {
+    let (u, l) = TwoLayerModel::unpack(fine);
+    let avg = |v: &[f64]| -> Vec<f64> { v.chunks(2).map(|c| 0.5 * (c[0] + c[1])).collect() };
+    TwoLayerModel::pack(&avg(&u), &avg(&l))
+}
+
+/// Observed order from differences on three successive grids (ratio 2).
+pub fn observed_order(coarse_diff: f64, fine_diff: f64) -> f64 {
+    (coarse_diff / fine_diff).log2()
+}
+
+/// Log-spaced times `lo … hi`, `per_decade` per decade, `hi` included.
+pub fn log_times(lo: f64, hi: f64, per_decade: usize) -> Vec<f64> {
+    let n = ((hi / lo).log10() * per_decade as f64).round() as usize;
+    let mut v: Vec<f64> = (0..n)
+        .map(|k| lo * 10f64.powf(k as f64 / per_decade as f64))
+        .filter(|&t| t < hi * (1.0 - 1e-9))
+        .collect();
+    v.push(hi);
+    v
+}
+
+/// `levee validate`: run the suite, write `out/REPORT.md` (+ CSV, PNG). Returns the report
+/// text and the list of failed checks. `with_extreme` appends the stiff/extreme section of
+/// [`crate::extreme::run_extreme_suite`] (full mode).
+pub fn validate_command(
+    mode: cases::Mode,
+    out: &std::path::Path,
+    command_line: &str,
+    with_extreme: bool,
+    log: &mut dyn FnMut(&str),
+) -> Result<(String, Vec<String>), String> {
+    let clock = Instant::now();
+    let results = suite::run_suite(mode, log)?;
+    let mut extra = vec![];
+    if with_extreme {
+        log("extreme suite ...");
+        match crate::extreme::run_extreme_suite(out) {
+            Ok(s) => extra.push(s),
+            Err(e) => extra.push(format!("## Stiff and extreme cases\n\nNot run: {e}\n")),
+        }
+    }
+    let failures: Vec<String> = results.iter().flat_map(|r| r.failures()).collect();
+    let summary = summary_table(&results);
+    let preamble = format!(
+        "Produced by `{command_line}` at commit {} in {:.0} s ({} mode; `{}`). Every table is \
+         also a CSV file next to this report; `report_metrics.csv` lists every scalar. Bounds \
+         come from `validation/cases/*.toml`. Wall times were measured on a 2-core machine \
+         shared with other jobs and may be inflated by contention.\n\n{} of {} checks failed.",
+        report::git_revision(),
+        clock.elapsed().as_secs_f64(),
+        mode.key(),
+        std::env::consts::ARCH,
+        failures.len(),
+        results.iter().map(|r| r.bounds.len()).sum::<usize>(),
+    ) + "\n\n"
+        + &summary;
+    let md = report::write_report(
+        out,
+        "REPORT.md",
+        "levee validation report",
+        &preamble,
+        &results,
+        &extra,
+    )?;
+    Ok((md, failures))
+}
+
+/// `levee converge`: run the work–precision studies and write `out/CONVERGE.md` (+ CSV, PNG).
+pub fn converge_command(
+    studies: &[converge::StudyConfig],
+    out: &std::path::Path,
+    command_line: &str,
+    log: &mut dyn FnMut(&str),
+) -> Result<String, String> {
+    let clock = Instant::now();
+    let mut results = vec![];
+    for s in studies {
+        results.push(converge::run_study(s, log)?);
+    }
+    let preamble = format!(
+        "Produced by `{command_line}` at commit {} in {:.0} s. Tables are also CSV files; plots \
+         are log10(error) against log10(wall seconds).",
+        report::git_revision(),
+        clock.elapsed().as_secs_f64()
+    );
+    report::write_report(
+        out,
+        "CONVERGE.md",
+        "levee work–precision study",
+        &preamble,
+        &results,
+        &[],
+    )
+}
+
+/// The headline numbers of a suite run, as a markdown table (missing ones are skipped).
+pub fn summary_table(results: &[report::CaseResult]) -> String {
+    let get = |case: &str, pre: &str| -> Vec<(String, f64)> {
+        results
+            .iter()
+            .filter(|r| r.name == case)
+            .flat_map(|r| r.metrics.iter())
+            .filter(|(m, _)| m.starts_with(pre))
+            .cloned()
+            .collect()
+    };
+    let mut s = String::from("## Summary\n\n| quantity | value |\n|---|---|\n");
+    let rows: [(&str, &str, &str); 12] = [
+        (
+            "huppert",
+            "l1_error_finest",
+            "Huppert: L1 profile error / V, finest grid",
+        ),
+        (
+            "huppert",
+            "front_error_finest",
+            "Huppert: relative front error, finest grid",
+        ),
+        ("huppert", "order_l1", "Huppert: observed order (L1)"),
+        (
+            "stage1",
+            "max_dev_mu",
+            "Stage 1: max abs(H − (3.1)) at t_report",
+        ),
+        (
+            "stage1",
+            "min_dev_over_time",
+            "Stage 1: smallest deviation over the scanned times",
+        ),
+        (
+            "conservation",
+            "mass_",
+            "Conservation: max relative mass change",
+        ),
+        ("conservation", "min_h", "Positivity: minimum thickness"),
+        (
+            "symmetry",
+            "max_asymmetry",
+            "Symmetry: max abs(h(x) − h(−x))",
+        ),
+        (
+            "jacobian",
+            "worst_rel_error",
+            "Jacobian vs FD: worst relative column error",
+        ),
+        ("bdf_vs_rk4", "", "BDF vs RK4"),
+        (
+            "grid",
+            "order_t",
+            "Grid convergence: observed order (finest triple)",
+        ),
+        (
+            "grid",
+            "trapped_richardson",
+            "Grid convergence: Richardson trapped fraction",
+        ),
+    ];
+    for (case, pre, label) in rows {
+        for (m, v) in get(case, pre) {
+            s += &format!("| {label} (`{m}`) | {} |\n", report::fmt_num(v));
+        }
+    }
+    for (m, v) in get("regularisation", "max_") {
+        s += &format!(
+            "| Regularisation sensitivity (`{m}`) | {} |\n",
+            report::fmt_num(v)
+        );
+    }
+    s
+}

@@ -1,0 +1,116 @@
+//! Issue 4: sweeps — members, parallel run with resume, and the plan/collect round trip
+//! (running the planned `levee run` commands directly, as a Slurm array task would).
+
+use levee::scene::{Scene, Shape};
+use levee::sweep::{collect, members, plan, read_csv, run_sweep, COMMANDS_FILE, SLURM_FILE};
+use std::path::PathBuf;
+
+fn tiny() -> Scene {
+    let text = r#"
+name = "tiny"
+t_end = 0.02
+[domain]
+half_width = 4.0
+dx = 0.05
+[output]
+times = [0.01, 0.02]
+per_decade = 0
+[sweep]
+mu_s = [0.1, 0.3]
+shape = ["triangle", "quartic"]
+"#;
+    Scene::from_toml_str(text, &[]).unwrap()
+}
+
+fn temp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("levee-sweep-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+#[test]
+fn members_cover_the_product_with_equal_volume() {
+    let base = tiny();
+    let m = members(&base);
+    assert_eq!(m.len(), 4);
+    let names: Vec<&str> = m.iter().map(|m| m.name.as_str()).collect();
+    assert!(names.contains(&"tiny-quartic-alpha1-mu0.3"), "{names:?}");
+    for mm in &m {
+        assert!(mm.scene.sweep.is_none());
+        let v = levee::initial::shape_volume(&mm.scene.deposit);
+        assert!((v - 1.0).abs() < 1e-12, "{}: {v}", mm.name);
+        if mm.scene.deposit.shape == Shape::Quartic {
+            assert!((mm.scene.deposit.height - 15.0 / 16.0).abs() < 1e-12);
+        }
+        mm.scene.validate().unwrap();
+    }
+    // a bad sweep value names its field
+    let e = Scene::from_toml_str("[sweep]\nmu_s = [0.1, -1]\n", &[]).unwrap_err();
+    assert!(e.to_string().contains("sweep.mu_s[1]"), "{e}");
+}
+
+#[test]
+fn plan_collect_round_trip_matches_a_local_sweep_and_resumes() {
+    let base = tiny();
+    // local parallel sweep
+    let local = temp("local");
+    let rep = run_sweep(&base, &local, 2, true).unwrap();
+    assert_eq!(rep.rows.len(), 4);
+    assert!(rep.failed.is_empty(), "{:?}", rep.failed);
+    assert_eq!(rep.skipped, 0);
+    assert!(rep.rows.iter().all(|r| r.status == "complete"));
+    // resume: nothing recomputed
+    let again = run_sweep(&base, &local, 2, true).unwrap();
+    assert_eq!(again.skipped, 4);
+
+    // plan, then run every planned command directly, then collect
+    let dir = temp("plan");
+    let files = plan(&base, &dir, env!("CARGO_BIN_EXE_levee")).unwrap();
+    assert_eq!(files.len(), 4);
+    let slurm = std::fs::read_to_string(dir.join(SLURM_FILE)).unwrap();
+    assert!(slurm.contains("#SBATCH --array=0-3"), "{slurm}");
+    let commands = std::fs::read_to_string(dir.join(COMMANDS_FILE)).unwrap();
+    assert_eq!(commands.lines().count(), 4);
+    for line in commands.lines() {
+        let status = std::process::Command::new("sh")
+            .arg("-c")
+            .arg(line)
+            .current_dir(&dir)
+            .status()
+            .unwrap();
+        assert!(status.success(), "{line}");
+    }
+    let (summary, rows, missing) = collect(&dir).unwrap();
+    assert!(missing.is_empty(), "{missing:?}");
+    assert_eq!(rows.len(), 4);
+    // the collected table equals the local one (same members, same numbers)
+    let (h1, r1) = read_csv(&std::fs::read_to_string(&summary).unwrap());
+    let (h2, r2) = read_csv(&std::fs::read_to_string(&rep.summary).unwrap());
+    assert_eq!(h1, h2);
+    let strip = |rows: Vec<Vec<String>>| -> Vec<Vec<String>> {
+        rows.into_iter()
+            .map(|mut r| {
+                r.pop(); // file path differs
+                r
+            })
+            .collect()
+    };
+    assert_eq!(strip(r1), strip(r2));
+    let tf = h1.iter().position(|h| h == "trapped_fraction").unwrap();
+    assert!(h1.iter().any(|h| h == "t_12"));
+    let _ = tf;
+    // a missing member is reported
+    std::fs::remove_file(dir.join("tiny-triangle-alpha1-mu0.1.h5")).unwrap();
+    let (_, rows, missing) = collect(&dir).unwrap();
+    assert_eq!((rows.len(), missing.len()), (3, 1));
+    // the sweep plot reads the summary
+    let png = dir.join("fig.png");
+    levee::plot::plot_sweep(&rep.summary, &png).unwrap();
+    assert!(std::fs::read(&png).unwrap().starts_with(b"\x89PNG"));
+    let series =
+        levee::plot::sweep_series(&std::fs::read_to_string(&rep.summary).unwrap()).unwrap();
+    assert_eq!(series.len(), 2);
+    assert!(series.iter().all(|s| s.points.len() == 2));
+    let _ = std::fs::remove_dir_all(&dir);
+    let _ = std::fs::remove_dir_all(&local);
+}

@@ -1,0 +1,39 @@
+//! The fast subset of the validation suite (coarse grids): fails if any measured error
+//! crosses its bound in `validation/cases/*.toml` (`[fast.bounds]`).
+
+use levee::validation::cases::{Mode, CASE_FILES};
+use levee::validation::report::write_report;
+use levee::validation::suite::run_suite;
+
+#[test]
+fn fast_validation_suite_meets_every_bound() {
+    let mut log = |s: &str| eprintln!("{s}");
+    let results = run_suite(Mode::Fast, &mut log).expect("every case runs");
+    // every case file produced a result with every bound checked
+    for (name, _) in CASE_FILES {
+        let r = results
+            .iter()
+            .find(|r| r.name == name)
+            .unwrap_or_else(|| panic!("no result for case {name}"));
+        assert!(!r.checks().is_empty(), "{name}: no checks");
+    }
+    let dir = std::env::temp_dir().join(format!("levee-validation-fast-{}", std::process::id()));
+    let md = write_report(&dir, "REPORT.md", "fast", "", &results, &[]).expect("report written");
+    assert!(md.contains("Huppert") && md.contains("Grid convergence"));
+    assert!(dir.join("huppert.csv").exists() && dir.join("report_metrics.csv").exists());
+    let _ = std::fs::remove_dir_all(&dir);
+    for r in &results {
+        for (m, v) in &r.metrics {
+            eprintln!("{}: {m} = {v:e}", r.name);
+        }
+    }
+    let failures: Vec<String> = results.iter().flat_map(|r| r.failures()).collect();
+    for r in results.iter().filter(|r| !r.failures().is_empty()) {
+        eprintln!("{}", r.markdown());
+    }
+    assert!(
+        failures.is_empty(),
+        "bounds crossed:\n{}",
+        failures.join("\n")
+    );
+}
