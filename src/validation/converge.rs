@@ -326,20 +326,24 @@ pub fn run_study(cfg: &StudyConfig, log: &mut dyn FnMut(&str)) -> Result<CaseRes
         p.sort_by(|a, b| b.0.total_cmp(&a.0));
         p
     };
-    let rk = entries
-        .iter()
-        .filter(|e| e.method == "rk4" && e.err_final.is_finite())
-        .min_by(|a, b| a.err_final.total_cmp(&b.err_final));
-    if let (Some(rk), false) = (rk, bdf_pts.is_empty()) {
-        let target = rk.err_final;
-        let (w, how) = bdf_wall_at(&bdf_pts, target);
-        let ratio = rk.wall / w;
-        res.metric("rk4_over_bdf_time_at_equal_error", ratio);
-        res.note(&format!(
-            "Run-time ratio RK4/BDF at equal error: RK4 (factor {}) reached error {:.3e} in {:.2} s; \
-             BDF reaches that error in {:.3} s ({how}): ratio {:.1}.",
-            rk.param, target, rk.wall, w, ratio
-        ));
+    if !bdf_pts.is_empty() {
+        for rk in entries
+            .iter()
+            .filter(|e| e.method == "rk4" && e.err_final.is_finite() && e.err_final > 0.0)
+        {
+            let target = rk.err_final;
+            let (w, how) = bdf_wall_at(&bdf_pts, target);
+            let ratio = rk.wall / w;
+            res.metric(
+                &format!("rk4_over_bdf_time_at_equal_error_factor{}", rk.param),
+                ratio,
+            );
+            res.note(&format!(
+                "Run-time ratio RK4/BDF at equal error: RK4 (factor {}) reached error {:.3e} in \
+                 {:.2} s; BDF at that error: {:.3} s ({how}): ratio {:.1}.",
+                rk.param, target, rk.wall, w, ratio
+            ));
+        }
     }
     res.note(&format!(
         "Scene: default with dx = {dx}, t_end = {t_end} ({} cells). Reference: BDF rtol = atol = {:e} \
@@ -381,7 +385,12 @@ fn bdf_wall_at(pts: &[(f64, f64)], target: f64) -> (f64, String) {
         }
     }
     let last = pts[pts.len() - 1];
-    (last.1, "RK4 is more accurate than every BDF run: BDF time of its tightest tolerance, so the ratio is a lower bound on BDF's advantage only if BDF's error is above RK4's".into())
+    (
+        last.1,
+        "RK4 is more accurate than every BDF run; BDF time of its tightest tolerance, so the \
+         ratio is an upper bound"
+            .into(),
+    )
 }
 
 /// Studies for `levee converge`: the default study when no scene and no overrides are given,
