@@ -30,7 +30,8 @@ const SAND: RGBColor = RGBColor(214, 180, 120);
 const LIQUID: RGBColor = RGBColor(70, 120, 200);
 const YIELD: RGBColor = RGBColor(40, 170, 60);
 
-fn font() -> Result<(), String> {
+/// Register the embedded font with plotters (once); every PNG in levee uses it.
+pub(crate) fn font() -> Result<(), String> {
     static REGISTERED: OnceLock<Result<(), String>> = OnceLock::new();
     REGISTERED
         .get_or_init(|| {

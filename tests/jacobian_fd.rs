@@ -5,6 +5,7 @@ use levee::grid::Grid;
 use levee::model::TwoLayerModel;
 use levee::physics::flux::FluxParams;
 use levee::physics::rheology::YieldFunction;
+use levee::validation::suite::jacobian_fd_error;
 use levee_solvers::OdeSystem;
 use rand::{Rng, SeedableRng};
 
@@ -18,21 +19,6 @@ fn model(cells: usize, half_width: f64, mu_s: f64, alpha: f64) -> TwoLayerModel 
             limiter: Default::default(),
         },
     )
-}
-
-/// Dense analytic Jacobian.
-fn analytic(m: &TwoLayerModel, y: &[f64]) -> Vec<Vec<f64>> {
-    let p = m.jacobian_pattern();
-    let mut vals = vec![0.0; p.nnz()];
-    m.jacobian_inplace(y, &mut vals);
-    let n = m.len();
-    let mut j = vec![vec![0.0; n]; n];
-    for col in 0..n {
-        for k in p.col_ptr[col]..p.col_ptr[col + 1] {
-            j[p.row_idx[k]][col] = vals[k];
-        }
-    }
-    j
 }
 
 fn fd_column(m: &TwoLayerModel, y: &[f64], col: usize, h: f64) -> Vec<f64> {
@@ -53,79 +39,14 @@ fn inf_norm(v: impl Iterator<Item = f64>) -> f64 {
     v.fold(0.0, |a, b| a.max(b.abs()))
 }
 
-/// One-sided difference `(f(y + h e_col) − f(y)) / h`.
-fn one_sided(m: &TwoLayerModel, y: &[f64], col: usize, h: f64) -> Vec<f64> {
-    let n = m.len();
-    let mut yp = y.to_vec();
-    yp[col] += h;
-    let (mut fp, mut f0) = (vec![0.0; n], vec![0.0; n]);
-    m.rhs_inplace(&yp, &mut fp);
-    m.rhs_inplace(y, &mut f0);
-    fp.iter().zip(&f0).map(|(a, b)| (a - b) / h).collect()
-}
-
-/// Compare every column with Richardson-extrapolated finite differences over a ladder of
-/// steps `h = 10^-k max(|y|, 1e-8)`, k = 2…11, keeping the best: FD error is truncation
-/// (large h; the yield transition of width √δ has large curvature) plus round-off (small h;
-/// `H = h_u + h_l` is formed from a film of 1e-5 on a bed of 1), and the minimum over h is the
-/// standard measure of agreement — a wrong entry matches at no step. Where the perturbation
-/// crosses a switching point (minmod, `max`, `|·|`), the analytic value must match a
-/// one-sided difference instead. Returns (worst relative error, columns at a switching point).
+/// Worst relative column error against finite differences, and the number of columns at a
+/// switching point: the library's check (`levee::validation::suite::jacobian_fd_error`, also
+/// reported by `levee validate`): per entry the best over a ladder of steps of
+/// Richardson-extrapolated central differences, or one-sided ones at switching points.
 fn check(m: &TwoLayerModel, y: &[f64]) -> (f64, usize) {
-    let ja = analytic(m, y);
-    let mut worst: f64 = 0.0;
-    let mut kinked = 0;
-    let rich = |a: Vec<f64>, b: Vec<f64>, p: f64| -> Vec<f64> {
-        a.iter()
-            .zip(b)
-            .map(|(a, b)| (p * b - a) / (p - 1.0))
-            .collect()
-    };
-    for col in 0..m.len() {
-        let scale = inf_norm(ja.iter().map(|r| r[col]));
-        let err = |fd: &[f64]| inf_norm(ja.iter().zip(fd).map(|(r, f)| r[col] - f)) / scale;
-        let steps: Vec<f64> = (2..12)
-            .map(|k| 10f64.powi(-k) * y[col].abs().max(1e-8))
-            .collect();
-        if scale == 0.0 {
-            // the pattern test covers structurally zero columns
-            continue;
-        }
-        let central = steps
-            .iter()
-            .map(|&h| {
-                err(&rich(
-                    fd_column(m, y, col, h),
-                    fd_column(m, y, col, h / 2.0),
-                    4.0,
-                ))
-            })
-            .fold(f64::INFINITY, f64::min);
-        let mut e = central;
-        if central > 1e-6 {
-            let one_sided_best = |sign: f64| {
-                steps
-                    .iter()
-                    .map(|&h| {
-                        let h = sign * h;
-                        err(&rich(
-                            one_sided(m, y, col, h),
-                            one_sided(m, y, col, h / 2.0),
-                            2.0,
-                        ))
-                    })
-                    .fold(f64::INFINITY, f64::min)
-            };
-            let side = one_sided_best(1.0).min(one_sided_best(-1.0));
-            if side <= 1e-6 {
-                kinked += 1;
-            }
-            e = e.min(side);
-            if e > 1e-6 {
-                eprintln!("column {col}: relative error central {central:e}, one-sided {side:e}");
-            }
-        }
-        worst = worst.max(e);
+    let (worst, kinked) = jacobian_fd_error(m, y);
+    if worst > 1e-6 {
+        eprintln!("worst relative error {worst:e} ({kinked} columns at switching points)");
     }
     (worst, kinked)
 }

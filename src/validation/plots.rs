@@ -1,38 +1,14 @@
-//! PNG line plots with plotters (bitmap backend, text by ab_glyph from a TTF font found at run
-//! time: `$LEVEE_FONT`, else DejaVu Sans or Liberation Sans in the usual system places).
+//! PNG line plots with plotters (bitmap backend, text by ab_glyph with the font embedded in
+//! the binary, see [`crate::plot`]).
 //! Log axes are drawn as log10 of the data on linear axes, labelled `log10(...)`.
 
 use super::report::Plot;
 use plotters::prelude::*;
 use std::path::Path;
-use std::sync::OnceLock;
 
-const FONT_PATHS: [&str; 6] = [
-    "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf",
-    "/usr/share/fonts/dejavu/DejaVuSans.ttf",
-    "/usr/share/fonts/TTF/DejaVuSans.ttf",
-    "/usr/share/fonts/dejavu-sans-fonts/DejaVuSans.ttf",
-    "/usr/share/fonts/truetype/liberation/LiberationSans-Regular.ttf",
-    "/Library/Fonts/Arial.ttf",
-];
-
-/// Register a sans-serif font once; `Err` says why none is available.
+/// The embedded DejaVu Sans of [`crate::plot`], so that no system font is needed.
 fn font() -> Result<(), String> {
-    static FONT: OnceLock<Result<(), String>> = OnceLock::new();
-    FONT.get_or_init(|| {
-        let env = std::env::var("LEVEE_FONT").ok();
-        let candidates = env.iter().map(String::as_str).chain(FONT_PATHS);
-        for p in candidates {
-            if let Ok(bytes) = std::fs::read(p) {
-                let bytes: &'static [u8] = Box::leak(bytes.into_boxed_slice());
-                if plotters::style::register_font("sans-serif", FontStyle::Normal, bytes).is_ok() {
-                    return Ok(());
-                }
-            }
-        }
-        Err("no TTF font found (set LEVEE_FONT to a .ttf file)".into())
-    })
-    .clone()
+    crate::plot::font()
 }
 
 fn tr(v: f64, log: bool) -> Option<f64> {
