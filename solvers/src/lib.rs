@@ -15,6 +15,7 @@
 #![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod bdf;
+mod driver;
 pub mod observer;
 pub mod rk4;
 pub mod samples;

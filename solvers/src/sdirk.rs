@@ -6,12 +6,11 @@
 //! One-step methods: unlike BDF they need no history, so their cost per step is several Newton
 //! solves (one per implicit stage) but they restart cheaply after a step-size cut.
 
-use crate::bdf::equations::{collect_statistics, to_slice, zeros, Equations, M};
+use crate::bdf::equations::{Equations, M};
 use crate::bdf::{BandedLu, CheckedSparseLu, LinearSolverKind};
-use crate::{check_problem, Integrator, Observer, Outcome, Problem, Statistics, Status, StopInfo};
-use diffsol::error::OdeSolverError;
-use diffsol::{DiffsolError, LinearSolver, OdeBuilder, OdeSolverMethod, OdeSolverStopReason};
-use std::ops::ControlFlow;
+use crate::driver::drive;
+use crate::{check_problem, Integrator, Observer, Outcome, Problem, Statistics, Status};
+use diffsol::{LinearSolver, OdeBuilder};
 use std::time::Instant;
 
 /// Which SDIRK tableau.
@@ -98,27 +97,6 @@ impl Sdirk {
     }
 }
 
-fn status_from_error(e: &DiffsolError, info: StopInfo, limit: u64) -> Status {
-    match e {
-        DiffsolError::OdeSolverError(OdeSolverError::StepSizeTooSmall { .. }) => {
-            Status::StepSizeTooSmall(info)
-        }
-        DiffsolError::OdeSolverError(OdeSolverError::TooManyTimesteps { .. }) => {
-            Status::TooManySteps { info, limit }
-        }
-        DiffsolError::OdeSolverError(OdeSolverError::TooManyNonlinearSolverFailures { .. }) => {
-            Status::TooManyNewtonFailures(info)
-        }
-        DiffsolError::OdeSolverError(OdeSolverError::TooManyErrorTestFailures { .. }) => {
-            Status::TooManyErrorTestFailures(info)
-        }
-        other => Status::SolverError {
-            info,
-            reason: other.to_string(),
-        },
-    }
-}
-
 impl Integrator for Sdirk {
     fn name(&self) -> &'static str {
         match self.method {
@@ -181,103 +159,6 @@ impl Sdirk {
                 Ok(solver) => drive(solver, problem, observer, start, s.max_steps),
                 Err(e) => bail(Status::InvalidProblem(e.to_string())),
             },
-        }
-    }
-}
-
-/// Step any diffsol method over [`Equations`] to the end time, delivering interpolated outputs.
-fn drive<'a, S: OdeSolverMethod<'a, Equations<'a>>>(
-    mut solver: S,
-    problem: &Problem<'_>,
-    observer: &mut dyn Observer,
-    start: Instant,
-    max_steps: u64,
-) -> Outcome
-where
-    Equations<'a>: 'a,
-{
-    let collect = |solver: &S, output_seconds: f64| {
-        let wall = start.elapsed().as_secs_f64() - output_seconds;
-        collect_statistics(
-            solver.get_statistics(),
-            &solver.problem().eqn,
-            wall,
-            output_seconds,
-        )
-    };
-    let info_of = |solver: &S| StopInfo {
-        t: solver.state().t,
-        h: solver.state().h,
-        order: solver.order(),
-    };
-    let finish = |solver: &S, status: Status, output_seconds: f64| Outcome {
-        status,
-        stats: collect(solver, output_seconds),
-        t: solver.state().t,
-        y: to_slice(solver.state().y).to_vec(),
-    };
-    if let Err(e) = solver.set_stop_time(problem.t_end) {
-        let info = info_of(&solver);
-        return finish(&solver, status_from_error(&e, info, max_steps), 0.0);
-    }
-    let mut buf = zeros(problem.system.len());
-    let mut next_out = 0;
-    let outputs = problem.output_times;
-    let mut output_seconds = 0.0;
-    loop {
-        let reason = match solver.step() {
-            Ok(r) => r,
-            Err(e) => {
-                let info = info_of(&solver);
-                return finish(
-                    &solver,
-                    status_from_error(&e, info, max_steps),
-                    output_seconds,
-                );
-            }
-        };
-        let t = solver.state().t;
-        if to_slice(solver.state().y).iter().any(|v| !v.is_finite()) {
-            let info = info_of(&solver);
-            return finish(&solver, Status::NonFiniteState(info), output_seconds);
-        }
-        let done = matches!(reason, OdeSolverStopReason::TstopReached);
-        while next_out < outputs.len() && (outputs[next_out] <= t || done) {
-            let to = outputs[next_out];
-            let clock = Instant::now();
-            let state: &[f64] = if done && to >= t {
-                to_slice(solver.state().y)
-            } else {
-                if let Err(e) = solver.interpolate_inplace(to, &mut buf) {
-                    let info = info_of(&solver);
-                    let reason = format!("interpolation at t = {to}: {e}");
-                    return finish(
-                        &solver,
-                        Status::SolverError { info, reason },
-                        output_seconds,
-                    );
-                }
-                to_slice(&buf)
-            };
-            if let Err(reason) = observer.output(to, state) {
-                let info = info_of(&solver);
-                return finish(
-                    &solver,
-                    Status::OutputFailed { info, reason },
-                    output_seconds,
-                );
-            }
-            output_seconds += clock.elapsed().as_secs_f64();
-            next_out += 1;
-        }
-        if done {
-            return finish(&solver, Status::Completed, output_seconds);
-        }
-        let stats = collect(&solver, output_seconds);
-        let (t, h) = (solver.state().t, solver.state().h);
-        if let ControlFlow::Break(()) = observer.step(t, h, to_slice(solver.state().y), &stats) {
-            let info = info_of(&solver);
-            return finish(&solver, Status::Interrupted(info), output_seconds);
         }
     }
 }
