@@ -2,12 +2,60 @@
 //! outputs without extra steps, the end time hit exactly, statistics, and a [`Status`] for every
 //! way the loop can end.
 
-use crate::bdf::equations::{collect_statistics, to_slice, zeros, Equations};
-use crate::{Observer, Outcome, Problem, Status, StopInfo};
+use crate::bdf::equations::{collect_statistics, to_slice, zeros, Equations, M};
+use crate::{check_problem, Observer, Outcome, Problem, Statistics, Status, StopInfo};
 use diffsol::error::OdeSolverError;
-use diffsol::{DiffsolError, OdeSolverMethod, OdeSolverStopReason};
+use diffsol::{DiffsolError, OdeBuilder, OdeSolverMethod, OdeSolverProblem, OdeSolverStopReason};
 use std::ops::ControlFlow;
 use std::time::Instant;
+
+/// Tolerances and budgets that every diffsol method takes.
+pub(crate) struct Common {
+    pub rtol: f64,
+    pub atol: f64,
+    pub h0: Option<f64>,
+    pub max_steps: u64,
+    pub update_jacobian_after_steps: usize,
+    pub update_rhs_jacobian_after_steps: usize,
+}
+
+/// The outcome of a solve that never took a step.
+pub(crate) fn not_started(problem: &Problem<'_>, status: Status) -> Outcome {
+    Outcome {
+        status,
+        stats: Statistics::default(),
+        t: problem.t0,
+        y: problem.y0.to_vec(),
+    }
+}
+
+/// Check the problem and the method's settings (`settings_ok`), wrap the system as diffsol
+/// equations and build diffsol's problem with the common options set.
+pub(crate) fn build_problem<'a>(
+    problem: &Problem<'a>,
+    settings_ok: Result<(), String>,
+    c: &Common,
+) -> Result<OdeSolverProblem<Equations<'a>>, Status> {
+    check_problem(problem)
+        .and(settings_ok)
+        .map_err(Status::InvalidProblem)?;
+    let eqn = Equations::new(problem.system, problem.y0).map_err(Status::InvalidProblem)?;
+    let mut builder = OdeBuilder::<M>::new()
+        .rtol(c.rtol)
+        .atol([c.atol])
+        .t0(problem.t0);
+    if let Some(h0) = c.h0 {
+        builder = builder.h0(h0);
+    }
+    let mut ode = builder
+        .build_from_eqn(eqn)
+        .map_err(|e| Status::InvalidProblem(e.to_string()))?;
+    let o = &mut ode.ode_options;
+    o.max_number_timesteps = usize::try_from(c.max_steps).unwrap_or(usize::MAX);
+    o.update_jacobian_after_steps = c.update_jacobian_after_steps;
+    o.update_rhs_jacobian_after_steps = c.update_rhs_jacobian_after_steps;
+    Ok(ode)
+}
 
 /// Map a diffsol error onto a documented status.
 pub(crate) fn status_from_error(e: &DiffsolError, info: StopInfo, limit: u64) -> Status {

@@ -6,11 +6,11 @@
 //! One-step methods: unlike BDF they need no history, so their cost per step is several Newton
 //! solves (one per implicit stage) but they restart cheaply after a step-size cut.
 
-use crate::bdf::equations::{Equations, M};
+use crate::bdf::equations::M;
 use crate::bdf::{BandedLu, CheckedSparseLu, LinearSolverKind};
-use crate::driver::drive;
-use crate::{check_problem, Integrator, Observer, Outcome, Problem, Statistics, Status};
-use diffsol::{LinearSolver, OdeBuilder};
+use crate::driver::{build_problem, drive, not_started, Common};
+use crate::{Integrator, Observer, Outcome, Problem, Status};
+use diffsol::LinearSolver;
 use std::time::Instant;
 
 /// Which SDIRK tableau.
@@ -122,42 +122,26 @@ impl Sdirk {
         let start = Instant::now();
         crate::stats::phases::reset();
         let s = &self.settings;
-        let bail = |status: Status| Outcome {
-            status,
-            stats: Statistics::default(),
-            t: problem.t0,
-            y: problem.y0.to_vec(),
+        let common = Common {
+            rtol: s.rtol,
+            atol: s.atol,
+            h0: s.h0,
+            max_steps: s.max_steps,
+            update_jacobian_after_steps: s.update_jacobian_after_steps,
+            update_rhs_jacobian_after_steps: s.update_rhs_jacobian_after_steps,
         };
-        if let Err(e) = check_problem(problem).and_then(|_| s.validate()) {
-            return bail(Status::InvalidProblem(e));
-        }
-        let eqn = match Equations::new(problem.system, problem.y0) {
-            Ok(e) => e,
-            Err(e) => return bail(Status::InvalidProblem(e)),
+        let ode = match build_problem(problem, s.validate(), &common) {
+            Ok(ode) => ode,
+            Err(status) => return not_started(problem, status),
         };
-        let mut builder = OdeBuilder::<M>::new()
-            .rtol(s.rtol)
-            .atol([s.atol])
-            .t0(problem.t0);
-        if let Some(h0) = s.h0 {
-            builder = builder.h0(h0);
-        }
-        let mut ode = match builder.build_from_eqn(eqn) {
-            Ok(p) => p,
-            Err(e) => return bail(Status::InvalidProblem(e.to_string())),
-        };
-        let o = &mut ode.ode_options;
-        o.max_number_timesteps = usize::try_from(s.max_steps).unwrap_or(usize::MAX);
-        o.update_jacobian_after_steps = s.update_jacobian_after_steps;
-        o.update_rhs_jacobian_after_steps = s.update_rhs_jacobian_after_steps;
         match self.method {
             SdirkMethod::TrBdf2 => match ode.tr_bdf2::<LS>() {
                 Ok(solver) => drive(solver, problem, observer, start, s.max_steps),
-                Err(e) => bail(Status::InvalidProblem(e.to_string())),
+                Err(e) => not_started(problem, Status::InvalidProblem(e.to_string())),
             },
             SdirkMethod::Esdirk34 => match ode.esdirk34::<LS>() {
                 Ok(solver) => drive(solver, problem, observer, start, s.max_steps),
-                Err(e) => bail(Status::InvalidProblem(e.to_string())),
+                Err(e) => not_started(problem, Status::InvalidProblem(e.to_string())),
             },
         }
     }

@@ -10,10 +10,10 @@ pub(crate) mod equations;
 pub use banded_lu::BandedLu;
 pub use checked_lu::CheckedSparseLu;
 
-use crate::driver::drive;
-use crate::{check_problem, Integrator, Observer, Outcome, Problem, Statistics, Status};
-use diffsol::{LinearSolver, OdeBuilder};
-use equations::{Equations, M};
+use crate::driver::{build_problem, drive, not_started, Common};
+use crate::{Integrator, Observer, Outcome, Problem, Status};
+use diffsol::LinearSolver;
+use equations::M;
 use std::time::Instant;
 
 /// Linear solver for the Newton systems.
@@ -153,46 +153,31 @@ impl Bdf {
         let start = Instant::now();
         crate::stats::phases::reset();
         let s = &self.settings;
-        let bail = |status: Status| Outcome {
-            status,
-            stats: Statistics::default(),
-            t: problem.t0,
-            y: problem.y0.to_vec(),
+        let common = Common {
+            rtol: s.rtol,
+            atol: s.atol,
+            h0: s.h0,
+            max_steps: s.max_steps,
+            update_jacobian_after_steps: s.update_jacobian_after_steps,
+            update_rhs_jacobian_after_steps: s.update_rhs_jacobian_after_steps,
         };
-        if let Err(e) = check_problem(problem).and_then(|_| s.validate()) {
-            return bail(Status::InvalidProblem(e));
-        }
-        let eqn = match Equations::new(problem.system, problem.y0) {
-            Ok(e) => e,
-            Err(e) => return bail(Status::InvalidProblem(e)),
-        };
-        let mut builder = OdeBuilder::<M>::new()
-            .rtol(s.rtol)
-            .atol([s.atol])
-            .t0(problem.t0);
-        if let Some(h0) = s.h0 {
-            builder = builder.h0(h0);
-        }
-        let mut ode = match builder.build_from_eqn(eqn) {
-            Ok(p) => p,
-            Err(e) => return bail(Status::InvalidProblem(e.to_string())),
+        let mut ode = match build_problem(problem, s.validate(), &common) {
+            Ok(ode) => ode,
+            Err(status) => return not_started(problem, status),
         };
         let o = &mut ode.ode_options;
-        o.max_number_timesteps = usize::try_from(s.max_steps).unwrap_or(usize::MAX);
         o.max_nonlinear_solver_iterations = s.max_newton_iterations;
         o.max_nonlinear_solver_failures = s.max_newton_failures;
         o.nonlinear_solver_tolerance = s.newton_tolerance;
         o.max_timestep_growth = Some(s.max_growth);
         o.pi_control_proportional = s.pi_proportional;
         o.pi_control_integral = s.pi_integral;
-        o.update_jacobian_after_steps = s.update_jacobian_after_steps;
-        o.update_rhs_jacobian_after_steps = s.update_rhs_jacobian_after_steps;
 
         // bound to a local so the solver (which borrows `ode`) is dropped before `ode`
         #[allow(clippy::let_and_return)]
         let outcome = match ode.bdf::<LS>() {
             Ok(solver) => drive(solver, problem, observer, start, s.max_steps),
-            Err(e) => bail(Status::InvalidProblem(e.to_string())),
+            Err(e) => not_started(problem, Status::InvalidProblem(e.to_string())),
         };
         outcome
     }
