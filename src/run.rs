@@ -12,10 +12,9 @@ use levee_solvers::{
     Bdf, BdfSettings, Integrator, Observer, Outcome, Problem, Rk4, Statistics, Status,
 };
 use std::ops::ControlFlow;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
-use std::time::Instant;
 
 /// Everything a run needs besides its scene.
 #[derive(Debug, Clone, Default)]
@@ -402,7 +401,6 @@ pub fn run_scene_from(
     if resume.is_none() {
         obs.write(0.0, &y0)?;
     }
-    let clock = Instant::now();
     let outcome: Outcome = integ.integrate(
         &Problem {
             system: &setup.model,
@@ -428,7 +426,6 @@ pub fn run_scene_from(
     }
     let (ts, ms): (Vec<f64>, Vec<f64>) = obs.max_h_l.iter().copied().unzip();
     let stages = crate::stages::detect(&ts, &ms);
-    let _ = clock;
     // the latest full state, whatever happened
     let (h_u, h_l) = TwoLayerModel::unpack(&setup.expand(&outcome.y));
     writer.write_final_state(outcome.t, &h_u, &h_l)?;
@@ -515,9 +512,4 @@ pub fn solve_in_memory(
     );
     outcome.y = setup.expand(&outcome.y);
     Ok((setup, outcome, rec))
-}
-
-/// Path helper for messages.
-pub fn display(p: &Path) -> String {
-    p.display().to_string()
 }

@@ -29,6 +29,12 @@ pub(crate) fn not_started(problem: &Problem<'_>, status: Status) -> Outcome {
     }
 }
 
+/// Start a solve's clock and phase timers.
+pub(crate) fn start_clock() -> Instant {
+    crate::stats::phases::reset();
+    Instant::now()
+}
+
 /// Check the problem and the method's settings (`settings_ok`), wrap the system as diffsol
 /// equations and build diffsol's problem with the common options set.
 pub(crate) fn build_problem<'a>(

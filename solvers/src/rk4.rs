@@ -37,8 +37,7 @@ impl Integrator for Rk4 {
     }
 
     fn integrate(&self, problem: &Problem<'_>, observer: &mut dyn Observer) -> Outcome {
-        let start = Instant::now();
-        phases::reset();
+        let start = crate::driver::start_clock();
         let mut stats = Statistics::default();
         let mut y = problem.y0.to_vec();
         let finish = |status, stats: Statistics, t, y| Outcome {

@@ -8,10 +8,9 @@
 
 use crate::bdf::equations::M;
 use crate::bdf::{BandedLu, CheckedSparseLu, LinearSolverKind};
-use crate::driver::{build_problem, drive, not_started, Common};
+use crate::driver::{build_problem, drive, not_started, start_clock, Common};
 use crate::{Integrator, Observer, Outcome, Problem, Status};
 use diffsol::LinearSolver;
-use std::time::Instant;
 
 /// Which SDIRK tableau.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -119,8 +118,7 @@ impl Sdirk {
         problem: &Problem<'_>,
         observer: &mut dyn Observer,
     ) -> Outcome {
-        let start = Instant::now();
-        crate::stats::phases::reset();
+        let start = start_clock();
         let s = &self.settings;
         let common = Common {
             rtol: s.rtol,

@@ -10,11 +10,10 @@ pub(crate) mod equations;
 pub use banded_lu::BandedLu;
 pub use checked_lu::CheckedSparseLu;
 
-use crate::driver::{build_problem, drive, not_started, Common};
+use crate::driver::{build_problem, drive, not_started, start_clock, Common};
 use crate::{Integrator, Observer, Outcome, Problem, Status};
 use diffsol::LinearSolver;
 use equations::M;
-use std::time::Instant;
 
 /// Linear solver for the Newton systems.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -150,8 +149,7 @@ impl Bdf {
         problem: &Problem<'_>,
         observer: &mut dyn Observer,
     ) -> Outcome {
-        let start = Instant::now();
-        crate::stats::phases::reset();
+        let start = start_clock();
         let s = &self.settings;
         let common = Common {
             rtol: s.rtol,
