@@ -50,6 +50,7 @@ pub const CASES: &[ExtremeCase] = &[
     case!("mu_s-0.5"),
     case!("mu_s-1"),
     case!("heavy-deposit"),
+    case!("thin-bed-erosion"),
     case!("no-yield"),
     case!("delta-1e-12"),
     case!("film-1e-7"),
@@ -306,10 +307,13 @@ pub fn run_cases(out_dir: &Path, only: &[String], wall_limit_s: f64) -> Result<S
     std::fs::create_dir_all(out_dir)
         .map_err(|e| format!("cannot create {}: {e}", out_dir.display()))?;
     let report = out_dir.join("EXTREME.md");
-    let header = "## Stiff and extreme cases\n\nEach scene of `validation/extreme/` run by \
-                  `levee extreme` (BDF, in memory). Δmass: relative change of ∫h dx from t = 0 \
-                  to the last state; min h: smallest value at any accepted step. Wall times are \
-                  on a shared 2-core machine.\n\n";
+    let header = format!(
+        "## Stiff and extreme cases\n\nEach scene of `validation/extreme/` run by \
+         `levee extreme` (BDF, in memory) at commit {}. Δmass: relative change of ∫h dx from \
+         t = 0 to the last state; min h: smallest value at any accepted step. Wall times are \
+         on a 2-core machine, one case at a time (other jobs may have shared it).\n\n",
+        crate::validation::report::git_revision()
+    );
     let mut results = Vec::new();
     for case in CASES {
         if !only.is_empty() && !only.iter().any(|o| case.name.contains(o.as_str())) {

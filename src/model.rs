@@ -146,6 +146,15 @@ impl OdeSystem for TwoLayerModel {
         self.pattern.clone()
     }
 
+    /// A slope change of `√δ` switches a face between rigid and yielded; across one cell that
+    /// is a change of `√δ Δx` in `H`.
+    fn switch_scale(&self) -> Option<f64> {
+        self.flux
+            .yield_fn
+            .transition_width()
+            .map(|w| w * self.grid.dx)
+    }
+
     fn jacobian_inplace(&self, y: &[f64], values: &mut [f64]) {
         values.iter_mut().for_each(|v| *v = 0.0);
         let n = self.cells();

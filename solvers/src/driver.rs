@@ -17,6 +17,32 @@ pub(crate) struct Common {
     pub max_steps: u64,
     pub update_jacobian_after_steps: usize,
     pub update_rhs_jacobian_after_steps: usize,
+    /// Newton convergence test scale before the switch-scale cap ([`newton_tolerance`]).
+    pub newton_tolerance: f64,
+}
+
+/// Fraction of the system's switch scale ([`crate::OdeSystem::switch_scale`]) to which Newton
+/// iterates are converged.
+pub const SWITCH_FRACTION: f64 = 0.3;
+
+/// The Newton convergence tolerance used for a system: `base`, capped so that converged
+/// iterates are accurate to [`SWITCH_FRACTION`] × `switch_scale` in absolute terms.
+///
+/// diffsol measures Newton updates in the error norm (weights `atol + rtol |y|`, so about `rtol`
+/// for unknowns of order one): a test scale `base` leaves an error of about `base · rtol`.
+/// With a loose `rtol` that error exceeds the width of a regularised switch, the converged
+/// state lands on either side of it from step to step and Newton fails again and again: the
+/// loose-tolerance case (rtol = 1e-3, yield width √δ Δx = 6e-7) took 36 432 steps to t = 100
+/// with `base` alone and 2 426 with the cap (the default tolerances: 2 282). The cap is floored
+/// at an absolute accuracy of 1e-13, far above round-off and far below any tolerance.
+pub fn newton_tolerance(base: f64, switch_scale: Option<f64>, rtol: f64) -> f64 {
+    match switch_scale {
+        Some(scale) if scale.is_finite() && scale > 0.0 => {
+            let capped = SWITCH_FRACTION * scale / rtol;
+            capped.max(1e-13 / rtol).min(base)
+        }
+        _ => base,
+    }
 }
 
 /// The outcome of a solve that never took a step.
@@ -60,6 +86,8 @@ pub(crate) fn build_problem<'a>(
     o.max_number_timesteps = usize::try_from(c.max_steps).unwrap_or(usize::MAX);
     o.update_jacobian_after_steps = c.update_jacobian_after_steps;
     o.update_rhs_jacobian_after_steps = c.update_rhs_jacobian_after_steps;
+    o.nonlinear_solver_tolerance =
+        newton_tolerance(c.newton_tolerance, problem.system.switch_scale(), c.rtol);
     Ok(ode)
 }
 
@@ -179,5 +207,26 @@ where
             let info = info_of(&solver);
             return finish(&solver, Status::Interrupted(info), output_seconds);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::newton_tolerance;
+
+    #[test]
+    fn newton_tolerance_is_capped_by_the_switch_scale_and_floored() {
+        // no switch: the base scale
+        assert_eq!(newton_tolerance(0.2, None, 1e-3), 0.2);
+        // a wide switch leaves the base scale alone
+        assert_eq!(newton_tolerance(0.2, Some(1.0), 1e-6), 0.2);
+        // a narrow one caps it at 0.3 scale / rtol
+        let t = newton_tolerance(0.2, Some(6.3e-7), 1e-3);
+        assert!((t - 0.3 * 6.3e-7 / 1e-3).abs() < 1e-15, "{t}");
+        // never below an absolute accuracy of 1e-13
+        assert_eq!(newton_tolerance(0.2, Some(1e-30), 1e-6), 1e-13 / 1e-6);
+        // a meaningless scale is ignored
+        assert_eq!(newton_tolerance(0.2, Some(f64::NAN), 1e-6), 0.2);
+        assert_eq!(newton_tolerance(0.2, Some(0.0), 1e-6), 0.2);
     }
 }

@@ -25,6 +25,7 @@ pub mod status;
 pub mod system;
 
 pub use bdf::{Bdf, BdfSettings, LinearSolverKind};
+pub use driver::{newton_tolerance, SWITCH_FRACTION};
 pub use observer::{NullObserver, Observer, Recorder};
 pub use rk4::Rk4;
 pub use stats::Statistics;

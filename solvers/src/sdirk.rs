@@ -38,6 +38,9 @@ pub struct SdirkSettings {
     pub update_rhs_jacobian_after_steps: usize,
     /// Linear solver of the Newton systems (default banded).
     pub linear_solver: LinearSolverKind,
+    /// Newton convergence test scale (default 0.2, diffsol's), capped for systems with a
+    /// switch scale ([`crate::driver::newton_tolerance`]).
+    pub newton_tolerance: f64,
 }
 
 impl Default for SdirkSettings {
@@ -50,6 +53,7 @@ impl Default for SdirkSettings {
             update_jacobian_after_steps: 1,
             update_rhs_jacobian_after_steps: 1,
             linear_solver: LinearSolverKind::Banded,
+            newton_tolerance: 0.2,
         }
     }
 }
@@ -67,6 +71,12 @@ impl SdirkSettings {
             if !(h0 > 0.0 && h0.is_finite()) {
                 return Err(format!("h0 = {h0}: must be a finite number > 0"));
             }
+        }
+        if !(self.newton_tolerance > 0.0 && self.newton_tolerance.is_finite()) {
+            return Err(format!(
+                "newton_tolerance = {}: must be a finite number > 0",
+                self.newton_tolerance
+            ));
         }
         if self.max_steps == 0 {
             return Err("max_steps must be >= 1".into());
@@ -127,6 +137,7 @@ impl Sdirk {
             max_steps: s.max_steps,
             update_jacobian_after_steps: s.update_jacobian_after_steps,
             update_rhs_jacobian_after_steps: s.update_rhs_jacobian_after_steps,
+            newton_tolerance: s.newton_tolerance,
         };
         let ode = match build_problem(problem, s.validate(), &common) {
             Ok(ode) => ode,

@@ -72,4 +72,14 @@ pub trait OdeSystem {
     fn jacobian_pattern(&self) -> JacobianPattern;
     /// `values` (laid out as [`Self::jacobian_pattern`]) `= ∂f/∂y` at `y`.
     fn jacobian_inplace(&self, y: &[f64], values: &mut [f64]);
+    /// The size of a change in `y` that can switch `f` between regimes (a regularised kink),
+    /// or `None` if `f` has no such switch (default).
+    ///
+    /// Implicit methods converge their Newton iterations to a fraction of this scale whatever
+    /// the error tolerances: iterates that are only as accurate as a loose `rtol` scatter the
+    /// state across the switch from step to step, and Newton then keeps failing (see
+    /// [`crate::driver::newton_tolerance`]).
+    fn switch_scale(&self) -> Option<f64> {
+        None
+    }
 }

@@ -35,6 +35,12 @@ impl YieldFunction {
         self.smooth_max0(s - R::cst(self.mu_s)) - self.smooth_max0(-s - R::cst(self.mu_s))
     }
 
+    /// Width in slope `s` over which `F_δ` switches between rigid and yielded (`√δ`), or `None`
+    /// when there is no yield stress (`μ_s = 0`: `F(s) = s`, nothing switches).
+    pub fn transition_width(&self) -> Option<f64> {
+        (self.mu_s > 0.0).then(|| self.delta.sqrt())
+    }
+
     /// `R(a) = ½[a + √(a² + δ)]`, cancellation-free.
     #[inline]
     fn smooth_max0<R: Real>(&self, a: R) -> R {

@@ -46,7 +46,8 @@ pub struct BdfSettings {
     pub max_newton_iterations: usize,
     /// Newton failures allowed within one step before giving up (default 20).
     pub max_newton_failures: usize,
-    /// Newton convergence test scale (default 0.2).
+    /// Newton convergence test scale (default 0.2, diffsol's), capped for systems with a
+    /// switch scale ([`crate::driver::newton_tolerance`]).
     pub newton_tolerance: f64,
     /// Largest step growth factor (default 2).
     pub max_growth: f64,
@@ -158,6 +159,7 @@ impl Bdf {
             max_steps: s.max_steps,
             update_jacobian_after_steps: s.update_jacobian_after_steps,
             update_rhs_jacobian_after_steps: s.update_rhs_jacobian_after_steps,
+            newton_tolerance: s.newton_tolerance,
         };
         let mut ode = match build_problem(problem, s.validate(), &common) {
             Ok(ode) => ode,
@@ -166,7 +168,6 @@ impl Bdf {
         let o = &mut ode.ode_options;
         o.max_nonlinear_solver_iterations = s.max_newton_iterations;
         o.max_nonlinear_solver_failures = s.max_newton_failures;
-        o.nonlinear_solver_tolerance = s.newton_tolerance;
         o.max_timestep_growth = Some(s.max_growth);
         o.pi_control_proportional = s.pi_proportional;
         o.pi_control_integral = s.pi_integral;
