@@ -343,6 +343,14 @@ pub fn run_cases(out_dir: &Path, only: &[String], wall_limit_s: f64) -> Result<S
     Ok(format!("{header}{}", markdown(&results)))
 }
 
+/// Whether an `EXTREME.md` text has a row for every case (a stopped run leaves fewer).
+pub fn is_complete(text: &str) -> bool {
+    CASES.iter().all(|c| {
+        text.lines()
+            .any(|l| l.starts_with(&format!("| {} |", c.name)))
+    })
+}
+
 /// Run the whole suite, write `out_dir/EXTREME.md`, and return its markdown.
 pub fn run_extreme_suite(out_dir: &Path) -> Result<String, String> {
     run_cases(out_dir, &[], CASE_WALL_LIMIT_S)

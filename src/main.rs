@@ -146,6 +146,15 @@ enum Command {
         /// With --full: skip the stiff/extreme-case section.
         #[arg(long)]
         no_extreme: bool,
+        /// Run only this case (repeatable): huppert, stage1, conservation, jacobian,
+        /// bdf_vs_rk4, grid, regularisation, extreme. The report still includes every case
+        /// whose results an earlier run kept in DIR/results/.
+        #[arg(long = "only", value_name = "CASE")]
+        only: Vec<String>,
+        /// Skip the cases whose results are already kept in DIR/results/ (resume a stopped
+        /// suite).
+        #[arg(long)]
+        resume: bool,
     },
     /// Work–precision study: error against wall time for BDF, RK4, TR-BDF2, ESDIRK34.
     /// Without SCENE or --set, runs the default study (figure-2 scene: t = 1 on dx = 0.004,
@@ -187,6 +196,8 @@ fn main() -> ExitCode {
             full,
             out,
             no_extreme,
+            only,
+            resume,
         } => {
             let mode = if full {
                 levee::validation::cases::Mode::Full
@@ -198,13 +209,15 @@ fn main() -> ExitCode {
                 .collect::<Vec<_>>()
                 .join(" ");
             let mut log = |s: &str| eprintln!("{s}");
-            match levee::validation::validate_command(
+            let options = levee::validation::ValidateOptions {
                 mode,
-                &out,
-                &cmd,
-                full && !no_extreme,
-                &mut log,
-            ) {
+                out: &out,
+                command_line: &cmd,
+                with_extreme: !no_extreme,
+                only: &only,
+                resume,
+            };
+            match levee::validation::validate_command(&options, &mut log) {
                 Ok((_, failures)) => {
                     eprintln!("wrote {}", out.join("REPORT.md").display());
                     for f in &failures {

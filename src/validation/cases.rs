@@ -51,7 +51,7 @@ impl Mode {
 }
 
 /// A bound on one measured number.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Bound {
     pub metric: String,
     pub min: Option<f64>,

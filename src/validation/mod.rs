@@ -11,6 +11,7 @@ pub mod converge;
 pub mod huppert;
 pub mod plots;
 pub mod report;
+pub mod saved;
 pub mod suite;
 
 use crate::model::TwoLayerModel;
@@ -165,43 +166,118 @@ pub fn log_times(lo: f64, hi: f64, per_decade: usize) -> Vec<f64> {
     v
 }
 
-/// `levee validate`: run the suite, write `out/REPORT.md` (+ CSV, PNG). Returns the report
-/// text and the list of failed checks. `with_extreme` appends the stiff/extreme section of
-/// [`crate::extreme::run_extreme_suite`] (full mode).
+/// What `levee validate` runs and where it writes.
+pub struct ValidateOptions<'a> {
+    pub mode: cases::Mode,
+    /// Output directory: `REPORT.md`, CSV, PNG, `results/<case>.toml`, `EXTREME.md`.
+    pub out: &'a std::path::Path,
+    /// The command line, for the report's provenance.
+    pub command_line: &'a str,
+    /// Full mode: run (or include) the stiff/extreme-case section.
+    pub with_extreme: bool,
+    /// Run only these cases ([`suite::SUITE`] names or `extreme`); empty: all.
+    pub only: &'a [String],
+    /// Skip the cases whose results are already kept in `out` (a stopped suite resumes).
+    pub resume: bool,
+}
+
+/// `levee validate`: run the selected cases, keep each one's results in `out/results/` as soon
+/// as it finishes, and write `out/REPORT.md` (+ CSV, PNG) from every case kept there in this
+/// mode — those run now and those an earlier or parallel run left. Returns the report text and
+/// the failed checks (a case with no results is a failure).
 pub fn validate_command(
-    mode: cases::Mode,
-    out: &std::path::Path,
-    command_line: &str,
-    with_extreme: bool,
+    o: &ValidateOptions<'_>,
     log: &mut dyn FnMut(&str),
 ) -> Result<(String, Vec<String>), String> {
-    let clock = Instant::now();
-    let results = suite::run_suite(mode, log)?;
-    let mut extra = vec![];
-    if with_extreme {
-        log("extreme suite ...");
-        match crate::extreme::run_extreme_suite(out) {
-            Ok(s) => extra.push(s),
-            Err(e) => extra.push(format!("## Stiff and extreme cases\n\nNot run: {e}\n")),
+    let full = o.mode == cases::Mode::Full;
+    let extreme_wanted = full && o.with_extreme;
+    for name in o.only {
+        if !suite::SUITE.contains(&name.as_str()) && name != "extreme" {
+            return Err(format!(
+                "--only {name}: no such case (cases: {}, extreme)",
+                suite::SUITE.join(", ")
+            ));
         }
     }
-    let failures: Vec<String> = results.iter().flat_map(|r| r.failures()).collect();
-    let summary = summary_table(&results);
+    let selected = |name: &str| o.only.is_empty() || o.only.iter().any(|n| n == name);
+    let commit = report::git_revision();
+    let mut kept: Vec<saved::SavedCase> = vec![];
+    let mut missing: Vec<String> = vec![];
+    for name in suite::SUITE {
+        let before = saved::load(o.out, name, o.mode)?;
+        if selected(name) && !(o.resume && before.is_some()) {
+            let (results, seconds) = suite::run_case_logged(name, o.mode, log)?;
+            let s = saved::SavedCase {
+                case: name.to_string(),
+                mode: o.mode.key().to_string(),
+                commit: commit.clone(),
+                command: o.command_line.to_string(),
+                seconds,
+                results,
+            };
+            saved::save(o.out, &s)?;
+            kept.push(s);
+        } else if let Some(s) = before {
+            log(&format!(
+                "case {name}: kept from {}",
+                saved::path(o.out, name).display()
+            ));
+            kept.push(s);
+        } else {
+            missing.push(name.to_string());
+        }
+    }
+    let mut extra = vec![];
+    if extreme_wanted {
+        let file = o.out.join("EXTREME.md");
+        let before = std::fs::read_to_string(&file).ok();
+        let complete = before.as_deref().is_some_and(crate::extreme::is_complete);
+        if selected("extreme") && !(o.resume && complete) {
+            log("extreme suite ...");
+            extra.push(crate::extreme::run_extreme_suite(o.out)?);
+        } else if let Some(text) = before {
+            if !complete {
+                missing.push("extreme (EXTREME.md lacks some cases)".into());
+            }
+            extra.push(text);
+        } else {
+            missing.push("extreme".into());
+        }
+    }
+    let results: Vec<report::CaseResult> = kept
+        .iter()
+        .flat_map(|s| s.results.iter().cloned())
+        .collect();
+    let mut failures: Vec<String> = results.iter().flat_map(|r| r.failures()).collect();
+    failures.extend(missing.iter().map(|m| format!("{m}: not run")));
+    let mut provenance = String::from("| case | commit | wall s | run by |\n|---|---|---:|---|\n");
+    for s in &kept {
+        provenance += &format!(
+            "| {} | {} | {:.0} | `{}` |\n",
+            s.case, s.commit, s.seconds, s.command
+        );
+    }
     let preamble = format!(
-        "Produced by `{command_line}` at commit {} in {:.0} s ({} mode; `{}`). Every table is \
-         also a CSV file next to this report; `report_metrics.csv` lists every scalar. Bounds \
-         come from `validation/cases/*.toml`. Wall times were measured on a 2-core machine \
-         shared with other jobs and may be inflated by contention.\n\n{} of {} checks failed.",
-        report::git_revision(),
-        clock.elapsed().as_secs_f64(),
-        mode.key(),
+        "Report written by `{}` at commit {commit} ({} mode; `{}`). Each case ran as listed \
+         below (a case kept from an earlier run of the same mode keeps its own commit and \
+         command). Every table is also a CSV file next to this report; \
+         `report_metrics.csv` lists every scalar. Bounds come from `validation/cases/*.toml`. \
+         Wall times were measured on a 2-core machine, where another job may have been \
+         running at the same time.\n\n{provenance}\n{} of {} checks failed{}.",
+        o.command_line,
+        o.mode.key(),
         std::env::consts::ARCH,
-        failures.len(),
+        failures.len() - missing.len(),
         results.iter().map(|r| r.bounds.len()).sum::<usize>(),
+        if missing.is_empty() {
+            String::new()
+        } else {
+            format!("; not run: {}", missing.join(", "))
+        },
     ) + "\n\n"
-        + &summary;
+        + &summary_table(&results);
     let md = report::write_report(
-        out,
+        o.out,
         "REPORT.md",
         "levee validation report",
         &preamble,

@@ -6,7 +6,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 /// A table cell.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum Val {
     S(String),
     F(f64),
@@ -48,7 +48,7 @@ pub fn fmt_num(x: f64) -> String {
 }
 
 /// A named table (also written as `<name>.csv`).
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct Table {
     pub name: String,
     pub header: Vec<String>,
@@ -87,7 +87,7 @@ impl Table {
 }
 
 /// A line plot (log axes optional), rendered to PNG by [`plots::render`].
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct Plot {
     pub file: String,
     pub title: String,
@@ -132,7 +132,7 @@ impl Check {
 }
 
 /// What one case measured.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct CaseResult {
     pub name: String,
     pub title: String,

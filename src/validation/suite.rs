@@ -8,36 +8,60 @@ use crate::run::{integrator, Setup};
 use crate::scene::Scene;
 use levee_solvers::{Integrator, OdeSystem, Rk4};
 
+/// The suite's runs in report order, by case name (`conservation` also reports `symmetry`).
+pub const SUITE: [&str; 7] = [
+    "huppert",
+    "stage1",
+    "conservation",
+    "jacobian",
+    "bdf_vs_rk4",
+    "grid",
+    "regularisation",
+];
+
+/// Run one case of [`SUITE`] in `mode`.
+pub fn run_case(name: &str, mode: Mode) -> Result<Vec<CaseResult>, String> {
+    let case = Case::load(name, mode)?;
+    match name {
+        "huppert" => Ok(vec![huppert::run(&case)?]),
+        "stage1" => Ok(vec![stage1(&case)?]),
+        "conservation" => conservation_and_symmetry(&case, &Case::load("symmetry", mode)?),
+        "jacobian" => Ok(vec![jacobian(&case)?]),
+        "bdf_vs_rk4" => Ok(vec![bdf_vs_rk4(&case)?]),
+        "grid" => Ok(vec![grid(&case)?]),
+        "regularisation" => Ok(vec![regularisation(&case)?]),
+        other => Err(format!(
+            "no validation case `{other}` (cases: {})",
+            SUITE.join(", ")
+        )),
+    }
+}
+
+/// [`run_case`] with progress and every metric on `log`; returns the results and wall seconds.
+pub fn run_case_logged(
+    name: &str,
+    mode: Mode,
+    log: &mut dyn FnMut(&str),
+) -> Result<(Vec<CaseResult>, f64), String> {
+    log(&format!("case {name} ..."));
+    let clock = std::time::Instant::now();
+    let results = run_case(name, mode)?;
+    let seconds = clock.elapsed().as_secs_f64();
+    log(&format!("case {name}: {seconds:.1} s"));
+    for res in &results {
+        for (m, v) in &res.metrics {
+            log(&format!("  {}: {m} = {v:e}", res.name));
+        }
+    }
+    Ok((results, seconds))
+}
+
 /// Every case, in order, in `mode`. A case that cannot run becomes an error.
 pub fn run_suite(mode: Mode, log: &mut dyn FnMut(&str)) -> Result<Vec<CaseResult>, String> {
     let mut out = vec![];
-    let mut timed = |name: &str, f: &dyn Fn(&Case) -> Result<Vec<CaseResult>, String>| {
-        let case = Case::load(name, mode)?;
-        log(&format!("case {name} ..."));
-        let clock = std::time::Instant::now();
-        let r = f(&case)?;
-        log(&format!(
-            "case {name}: {:.1} s",
-            clock.elapsed().as_secs_f64()
-        ));
-        for res in &r {
-            for (m, v) in &res.metrics {
-                log(&format!("  {}: {m} = {v:e}", res.name));
-            }
-        }
-        out.extend(r);
-        Ok::<(), String>(())
-    };
-    timed("huppert", &|c| Ok(vec![huppert::run(c)?]))?;
-    timed("stage1", &|c| Ok(vec![stage1(c)?]))?;
-    timed("conservation", &|c| {
-        let sym = Case::load("symmetry", mode)?;
-        conservation_and_symmetry(c, &sym)
-    })?;
-    timed("jacobian", &|c| Ok(vec![jacobian(c)?]))?;
-    timed("bdf_vs_rk4", &|c| Ok(vec![bdf_vs_rk4(c)?]))?;
-    timed("grid", &|c| Ok(vec![grid(c)?]))?;
-    timed("regularisation", &|c| Ok(vec![regularisation(c)?]))?;
+    for name in SUITE {
+        out.extend(run_case_logged(name, mode, log)?.0);
+    }
     Ok(out)
 }
 
