@@ -4,8 +4,9 @@
 //! as the L1 norm of both layers over the deposit volume,
 //! `E(t) = (Σ|Δh_u| + Σ|Δh_l|) Δx / V`, at the final time and as the RMS over the output times.
 //! Wall time is the best of `repeats` runs (runs longer than [`StudyConfig::repeat_below`]
-//! seconds are run once). RK4 runs that hit their wall-time limit report the extrapolated
-//! cost, seconds per step × steps needed, labelled as such.
+//! seconds are run once). An RK4 run whose cost (measured per step by a 20 s probe) would
+//! exceed its wall-time limit reports the extrapolated cost, seconds per step × steps needed,
+//! labelled as such.
 
 use super::report::{CaseResult, Plot, Table, Val};
 use super::{l1_distance, log_times, solve_setup, Solved};
@@ -13,6 +14,9 @@ use crate::run::Setup;
 use crate::scene::Scene;
 use levee_solvers::sdirk::{Sdirk, SdirkSettings};
 use levee_solvers::{Bdf, BdfSettings, Integrator, Rk4};
+
+/// Wall seconds of the RK4 probe run that measures the cost per step.
+const RK4_PROBE_S: f64 = 20.0;
 
 /// One work–precision study.
 #[derive(Debug, Clone)]
@@ -189,15 +193,27 @@ pub fn run_study(cfg: &StudyConfig, log: &mut dyn FnMut(&str)) -> Result<CaseRes
     for (method, param, integ, limit) in runs {
         log(&format!("{}: {method} {param:e}", cfg.label));
         let mut best: Option<Solved> = None;
-        for rep in 0..cfg.repeats.max(1) {
-            let s = solve_setup(&setup, &y0, integ.as_ref(), &times, limit);
-            let again = s.outcome.status.is_completed() && s.wall < cfg.repeat_below;
-            let better = best.as_ref().is_none_or(|b| s.wall < b.wall);
-            if better {
-                best = Some(s);
+        if method == "rk4" {
+            // a short probe measures the cost per step: a run that would overrun its limit is
+            // reported from the probe (extrapolated) instead of spending the limit first, and a
+            // probe that finished is the first timed run
+            let probe = solve_setup(&setup, &y0, integ.as_ref(), &times, limit.min(RK4_PROBE_S));
+            let stats = &probe.outcome.stats;
+            let per_step = stats.wall_seconds / stats.steps.max(1) as f64;
+            let dt = param * dx * dx / scene.physics.alpha;
+            if !probe.timed_out || per_step * (t_end / dt) > limit {
+                best = Some(probe);
             }
-            if !again || rep + 1 >= cfg.repeats {
-                break;
+        }
+        while best.as_ref().is_none_or(|b| {
+            b.outcome.status.is_completed() && b.wall < cfg.repeat_below && b.repeats < cfg.repeats
+        }) {
+            let mut s = solve_setup(&setup, &y0, integ.as_ref(), &times, limit);
+            s.repeats = best.as_ref().map_or(1, |b| b.repeats + 1);
+            if best.as_ref().is_none_or(|b| s.wall < b.wall) {
+                best = Some(s);
+            } else if let Some(b) = best.as_mut() {
+                b.repeats = s.repeats;
             }
         }
         let s = best.expect("at least one run");
@@ -303,8 +319,8 @@ pub fn run_study(cfg: &StudyConfig, log: &mut dyn FnMut(&str)) -> Result<CaseRes
                     "EXTRAPOLATED ({} steps measured in {:.0} s)",
                     s.steps, e.solved.wall
                 )
-            } else if e.solved.wall < cfg.repeat_below && e.status == "complete" {
-                format!("best of {}", cfg.repeats)
+            } else if e.solved.repeats > 1 {
+                format!("best of {}", e.solved.repeats)
             } else {
                 "1 run".into()
             }),
@@ -349,8 +365,8 @@ pub fn run_study(cfg: &StudyConfig, log: &mut dyn FnMut(&str)) -> Result<CaseRes
         "Scene: default with dx = {dx}, t_end = {t_end} ({} cells). Reference: BDF rtol = atol = {:e} \
          ({} steps, {:.1} s). Error norm: E = (Σ|Δh_u| + Σ|Δh_l|) Δx / V, V = {v:.4}; final = E(t_end), \
          rms = RMS of E over the {} log-spaced output times {:.3e} … {t_end}. BDF and SDIRK atol = rtol/100. \
-         Timing: best of {} for runs under {} s, else one run; other engineers shared the 2 cores, so \
-         wall times may be inflated by contention.",
+         Timing: best of {} for runs under {} s, else one run; another job may have shared the 2 \
+         cores, inflating wall times.",
         setup.model.cells(),
         cfg.ref_tol,
         r.steps,

@@ -37,6 +37,8 @@ pub struct Solved {
     pub diverged_at: Option<f64>,
     /// The wall-time limit stopped the solve.
     pub timed_out: bool,
+    /// How many timed runs this is the best of (1 for a single solve).
+    pub repeats: usize,
 }
 
 impl Solved {
@@ -121,6 +123,7 @@ pub fn solve_setup(
         wall: clock.elapsed().as_secs_f64(),
         diverged_at,
         timed_out: rec.timed_out,
+        repeats: 1,
     }
 }
 
