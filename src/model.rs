@@ -11,7 +11,7 @@
 
 use crate::grid::Grid;
 use crate::physics::flux::{face_flux, FluxParams, STENCIL};
-use crate::physics::real::Dual;
+use crate::physics::real::{Dual, Real};
 use levee_solvers::{JacobianPattern, OdeSystem};
 
 /// The semi-discrete two-layer model on a grid.
@@ -90,14 +90,34 @@ impl TwoLayerModel {
 
     /// Face fluxes `(Q_u, Q_l)` of the interior face `j+½` (0 ≤ j < N−1).
     #[inline]
-    fn face_values(&self, y: &[f64], j: usize) -> (f64, f64) {
-        let mut w = [0.0; STENCIL];
+    fn face_values<R: Real>(&self, y: &[R], j: usize) -> (R, R) {
+        let mut w = [R::cst(0.0); STENCIL];
         for k in 0..4 {
             let c = self.stencil_cell(j, k);
             w[2 * k] = y[2 * c];
             w[2 * k + 1] = y[2 * c + 1];
         }
         face_flux(&self.flux, &w)
+    }
+
+    /// The right-hand side in any [`Real`] arithmetic (`f64` is [`OdeSystem::rhs_inplace`];
+    /// double-double is the finite-difference oracle of the Jacobian check).
+    pub fn rhs_generic<R: Real>(&self, y: &[R], dydt: &mut [R]) {
+        let n = self.cells();
+        let inv_dx = 1.0 / self.grid.dx;
+        let zero = R::cst(0.0);
+        let (mut qu_left, mut ql_left) = (zero, zero);
+        for j in 0..n {
+            let (qu_right, ql_right) = if j + 1 < n {
+                self.face_values(y, j)
+            } else {
+                (zero, zero)
+            };
+            dydt[2 * j] = -(qu_right - qu_left).scale(inv_dx);
+            dydt[2 * j + 1] = -(ql_right - ql_left).scale(inv_dx);
+            qu_left = qu_right;
+            ql_left = ql_right;
+        }
     }
 
     /// Fluxes at every face, `N + 1` values per layer including the zero end faces
@@ -126,20 +146,7 @@ impl OdeSystem for TwoLayerModel {
     }
 
     fn rhs_inplace(&self, y: &[f64], dydt: &mut [f64]) {
-        let n = self.cells();
-        let inv_dx = 1.0 / self.grid.dx;
-        let (mut qu_left, mut ql_left) = (0.0, 0.0);
-        for j in 0..n {
-            let (qu_right, ql_right) = if j + 1 < n {
-                self.face_values(y, j)
-            } else {
-                (0.0, 0.0)
-            };
-            dydt[2 * j] = -(qu_right - qu_left) * inv_dx;
-            dydt[2 * j + 1] = -(ql_right - ql_left) * inv_dx;
-            qu_left = qu_right;
-            ql_left = ql_right;
-        }
+        self.rhs_generic(y, dydt);
     }
 
     fn jacobian_pattern(&self) -> JacobianPattern {

@@ -1,19 +1,25 @@
-//! The analytic Jacobian against central finite differences of the same right-hand side.
+//! The analytic Jacobian against central finite differences of the same right-hand side, in
+//! `f64` (Richardson ladder) and in double-double arithmetic (one tiny step, no truncation or
+//! round-off to speak of).
 #![allow(clippy::needless_range_loop)]
 
 use levee::grid::Grid;
 use levee::model::TwoLayerModel;
 use levee::physics::flux::FluxParams;
 use levee::physics::rheology::YieldFunction;
-use levee::validation::suite::jacobian_fd_error;
+use levee::validation::suite::{jacobian_dd_error, jacobian_fd_error};
 use levee_solvers::OdeSystem;
 use rand::{Rng, SeedableRng};
 
 fn model(cells: usize, half_width: f64, mu_s: f64, alpha: f64) -> TwoLayerModel {
+    model_delta(cells, half_width, mu_s, alpha, 1e-9)
+}
+
+fn model_delta(cells: usize, half_width: f64, mu_s: f64, alpha: f64, delta: f64) -> TwoLayerModel {
     TwoLayerModel::new(
         Grid::new(half_width, cells),
         FluxParams {
-            yield_fn: YieldFunction { mu_s, delta: 1e-9 },
+            yield_fn: YieldFunction { mu_s, delta },
             alpha,
             dx: 2.0 * half_width / cells as f64,
             limiter: Default::default(),
@@ -43,12 +49,19 @@ fn inf_norm(v: impl Iterator<Item = f64>) -> f64 {
 /// switching point: the library's check (`levee::validation::suite::jacobian_fd_error`, also
 /// reported by `levee validate`): per entry the best over a ladder of steps of
 /// Richardson-extrapolated central differences, or one-sided ones at switching points.
+/// Also asserts agreement to 1e-9 with double-double central differences.
 fn check(m: &TwoLayerModel, y: &[f64]) -> (f64, usize) {
+    check_double_double(m, y);
     let (worst, kinked) = jacobian_fd_error(m, y);
     if worst > 1e-6 {
         eprintln!("worst relative error {worst:e} ({kinked} columns at switching points)");
     }
     (worst, kinked)
+}
+
+fn check_double_double(m: &TwoLayerModel, y: &[f64]) {
+    let e = jacobian_dd_error(m, y);
+    assert!(e <= 1e-9, "double-double FD: worst relative error {e:e}");
 }
 
 /// Break exact ties (mirror symmetry makes neighbouring differences exactly zero, a minmod
@@ -124,6 +137,9 @@ fn physical_levee_state() {
         y.push(bed);
     }
     untie(&mut y, 11);
+    // a sharp yield transition (δ = 1e-12, slope width 1e-6) that f64 differences cannot
+    // resolve at slopes μ_s ± 1e-5: double-double ones can
+    check_double_double(&model_delta(80, 4.0, mu_s, 1.0, 1e-12), &y);
     let (err, skipped) = check(&m, &y);
     assert!(
         err <= 1e-6,

@@ -8,6 +8,7 @@
 
 pub mod cases;
 pub mod converge;
+pub mod double_double;
 pub mod huppert;
 pub mod plots;
 pub mod report;

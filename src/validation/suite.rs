@@ -282,6 +282,41 @@ fn untie(y: &mut [f64]) {
     }
 }
 
+/// Worst relative column error (max over rows of |J − J_FD| / max |J_col|) of the analytic
+/// Jacobian against central differences of the right-hand side evaluated in double-double
+/// arithmetic ([`super::double_double`]), step `1e-12 max(|y_j|, 1e-5)`.
+pub fn jacobian_dd_error(m: &TwoLayerModel, y: &[f64]) -> f64 {
+    use super::double_double::DoubleDouble as Dd;
+    let n = m.len();
+    let p = m.jacobian_pattern();
+    let mut vals = vec![0.0; p.nnz()];
+    m.jacobian_inplace(y, &mut vals);
+    let base: Vec<Dd> = y.iter().map(|&v| Dd::from(v)).collect();
+    let (mut fp, mut fm) = (base.clone(), base.clone());
+    let mut worst: f64 = 0.0;
+    for col in 0..n {
+        let mut ja = vec![0.0; n];
+        for k in p.col_ptr[col]..p.col_ptr[col + 1] {
+            ja[p.row_idx[k]] = vals[k];
+        }
+        let scale = ja.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+        if scale == 0.0 {
+            continue;
+        }
+        let h = 1e-12 * y[col].abs().max(1e-5);
+        let mut yy = base.clone();
+        yy[col] = base[col] + Dd::from(h);
+        m.rhs_generic(&yy, &mut fp);
+        yy[col] = base[col] - Dd::from(h);
+        m.rhs_generic(&yy, &mut fm);
+        for r in 0..n {
+            let fd = (fp[r] - fm[r]).to_f64() / (2.0 * h);
+            worst = worst.max((ja[r] - fd).abs() / scale);
+        }
+    }
+    worst
+}
+
 /// Worst relative column error of the analytic Jacobian against Richardson-extrapolated
 /// central differences (per entry, best over a ladder of steps; where that misses, the best of
 /// central and both one-sided differences, since an entry at a switching point of the limiter
@@ -384,6 +419,7 @@ fn jacobian(case: &Case) -> Result<CaseResult, String> {
             "unknowns",
             "worst_rel_error",
             "one_sided_columns",
+            "worst_rel_error_double_double",
         ],
     );
     for &delta in &deltas {
@@ -392,6 +428,7 @@ fn jacobian(case: &Case) -> Result<CaseResult, String> {
         let (setup, solved) = solve(&scene, integ.as_ref(), &times, 600.0)?;
         completed("jacobian", &solved)?;
         let mut worst: f64 = 0.0;
+        let mut worst_dd: f64 = 0.0;
         let mut states = vec![(0.0, setup.y0())];
         states.extend(
             solved
@@ -403,26 +440,33 @@ fn jacobian(case: &Case) -> Result<CaseResult, String> {
         for (t, mut y) in states {
             untie(&mut y);
             let (e, k) = jacobian_fd_error(&setup.model, &y);
+            let e_dd = jacobian_dd_error(&setup.model, &y);
             worst = worst.max(e);
+            worst_dd = worst_dd.max(e_dd);
             table.row(vec![
                 Val::F(delta),
                 Val::F(t),
                 Val::I(y.len() as u64),
                 Val::F(e),
                 Val::I(k as u64),
+                Val::F(e_dd),
             ]);
         }
         res.metric(&format!("worst_rel_error_delta{delta:e}"), worst);
+        res.metric(&format!("worst_rel_error_dd_delta{delta:e}"), worst_dd);
     }
     res.note(&format!(
         "Default scene with `{}`; states at t = 0 and along a BDF run, perturbed by a relative \
          1e-7 to leave exact minmod ties. Per column: max over rows of |J_analytic − J_FD| / \
          max |J_analytic|, J_FD = per entry the best over h = 10^-k max(|y|, 1e-8), k = 2…11, of \
          Richardson-extrapolated central differences, or of one-sided ones where central ones \
-         miss (switching points). The disagreement grows as δ shrinks (the yield transition has \
-         curvature ∝ δ^(-1/2) and finite differences stop resolving it), which points at the FD \
-         reference rather than the analytic Jacobian; `tests/jacobian_fd.rs` checks synthetic \
-         states at 1e-6.",
+         miss (switching points). The f64 disagreement grows as δ shrinks: the yield transition \
+         has curvature ∝ δ^(-1/2) and no f64 step resolves it. The last column settles it: \
+         central differences of the right-hand side evaluated in double-double arithmetic \
+         (~32 digits, step 1e-12 max(|y|, 1e-5), truncation ~1e-12, round-off ~1e-20) agree \
+         with the analytic Jacobian to the level shown, so the f64 figures measure the finite \
+         differences, not the Jacobian. `tests/jacobian_fd.rs` asserts both on synthetic states \
+         (1e-6 in f64, 1e-9 in double-double, including δ = 1e-12).",
         case.set.join(" ")
     ));
     res.tables.push(table);
