@@ -13,7 +13,7 @@
 //! by fused multiply–add) with one Newton correction for `1/x` and `√x`.
 
 use crate::physics::real::Real;
-use std::ops::{Add, Div, Mul, Neg, Sub};
+use std::ops::{Add, Mul, Neg, Sub};
 
 /// `hi + lo` with `|lo| ≤ ulp(hi)/2`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -42,13 +42,6 @@ impl DoubleDouble {
     /// The nearest `f64`.
     pub fn to_f64(self) -> f64 {
         self.hi + self.lo
-    }
-}
-
-impl Div for DoubleDouble {
-    type Output = Self;
-    fn div(self, o: Self) -> Self {
-        self * o.recip()
     }
 }
 
@@ -152,7 +145,7 @@ mod tests {
         assert!((r2 * r2 - dd(2.0)).to_f64().abs() < 1e-30);
         let third = dd(3.0).recip();
         assert!((third * dd(3.0) - dd(1.0)).to_f64().abs() < 1e-31);
-        assert!(((dd(1.0) / dd(7.0)).to_f64() - 1.0 / 7.0).abs() < 1e-17);
+        assert!(((dd(1.0) * dd(7.0).recip()).to_f64() - 1.0 / 7.0).abs() < 1e-17);
         // fractional powers
         let x = dd(2.25);
         assert!((x.pow32() - dd(3.375)).to_f64().abs() < 1e-30);
