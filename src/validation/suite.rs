@@ -502,10 +502,20 @@ fn bdf_vs_rk4(case: &Case) -> Result<CaseResult, String> {
             "bdf_wall_s",
         ],
     );
+    // the previous (larger) step's run, to measure RK4's own error by step halving
+    let mut previous: Option<(f64, super::Solved)> = None;
     for &f in &factors {
         let dt = f * dx * dx / alpha;
         let rk = Rk4::new(dt);
         let r = super::solve_setup(&setup, &setup.y0(), &rk, &times, wall);
+        if let Some((fp, p)) = &previous {
+            for (k, &t) in r.times.iter().enumerate() {
+                if let Some(yp) = p.at(t) {
+                    let d = l1_distance(&r.states[k], yp, dx) / v;
+                    res.metric(&format!("rk4_self_diff_factor{fp}_vs_{f}_t{t}"), d);
+                }
+            }
+        }
         let status = if let Some(td) = r.diverged_at {
             res.metric(&format!("diverged_at_factor{f}"), td);
             "diverged".to_string()
@@ -552,11 +562,15 @@ fn bdf_vs_rk4(case: &Case) -> Result<CaseResult, String> {
                 Val::F(b.wall),
             ]);
         }
+        previous = Some((f, r));
     }
     res.note(&format!(
         "Scene: default with `{}` (dx = {dx}); BDF at the scene's rtol = {:e}, atol = {:e}. RK4 \
          with dt = factor·dx²/α (paper: 0.25); a run counts as diverged when some |y| exceeds \
-         1e3 or is not finite. Difference: (Σ|Δh_u| + Σ|Δh_l|) Δx / V at each output time.",
+         1e3 or is not finite. Difference: (Σ|Δh_u| + Σ|Δh_l|) Δx / V at each output time. \
+         `rk4_self_diff_factorA_vs_B_t*` is the same difference between the RK4 runs with \
+         factors A and B (B = A/2): RK4's own error at factor A, for telling which method a \
+         BDF–RK4 difference belongs to.",
         case.set.join(" "),
         scene.solver.rtol,
         scene.solver.atol
