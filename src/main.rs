@@ -180,6 +180,13 @@ enum Command {
         /// Output directory.
         #[arg(long, default_value = "converge-out")]
         out: PathBuf,
+        /// Run only the study with this label (repeatable); the report still
+        /// includes every study an earlier run kept in DIR/results/.
+        #[arg(long = "only", value_name = "LABEL")]
+        only: Vec<String>,
+        /// Skip the studies already kept in DIR/results/ (resume a stopped study).
+        #[arg(long)]
+        resume: bool,
     },
     /// Print a run file's scene, status, outputs, diagnostics and solver statistics.
     Inspect {
@@ -243,6 +250,8 @@ fn main() -> ExitCode {
             rk4_factors,
             repeats,
             out,
+            only,
+            resume,
         } => {
             let studies = match levee::validation::converge::studies_from_args(
                 scene.as_deref(),
@@ -263,7 +272,8 @@ fn main() -> ExitCode {
                 .collect::<Vec<_>>()
                 .join(" ");
             let mut log = |s: &str| eprintln!("{s}");
-            match levee::validation::converge_command(&studies, &out, &cmd, &mut log) {
+            match levee::validation::converge_command(&studies, &out, &cmd, &only, resume, &mut log)
+            {
                 Ok(_) => {
                     eprintln!("wrote {}", out.join("CONVERGE.md").display());
                     ExitCode::SUCCESS

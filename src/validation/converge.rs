@@ -87,6 +87,9 @@ pub fn default_studies() -> Result<Vec<StudyConfig>, String> {
     c.tolerances = vec![1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8];
     c.sdirk_tolerances = vec![1e-3, 1e-4, 1e-5, 1e-6];
     c.ref_tol = 1e-10;
+    // TR-BDF2 needs more than 10 minutes for some of these; what a method cannot do in 5
+    // minutes here is reported as such
+    c.implicit_wall_limit = 300.0;
     Ok(vec![a, b, c])
 }
 
@@ -224,6 +227,12 @@ pub fn run_study(cfg: &StudyConfig, log: &mut dyn FnMut(&str)) -> Result<CaseRes
             let dt = param * dx * dx / scene.physics.alpha;
             let steps = (t_end / dt).ceil() + times.len() as f64;
             ("extrapolated".to_string(), true, per_step * steps)
+        } else if s.timed_out {
+            (
+                format!("wall-time limit {limit:.0} s at t = {:.4e}", s.outcome.t),
+                false,
+                s.wall,
+            )
         } else {
             (s.outcome.status.tag().to_string(), false, s.wall)
         };

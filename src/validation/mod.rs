@@ -291,24 +291,68 @@ pub fn validate_command(
     Ok((md, failures))
 }
 
-/// `levee converge`: run the work–precision studies and write `out/CONVERGE.md` (+ CSV, PNG).
+/// `levee converge`: run the work–precision studies labelled in `only` (all
+/// when empty; with `resume`, not those already kept), keeping each study's results in
+/// `out/results/<label>.toml` as it finishes, and write `out/CONVERGE.md` (+ CSV, PNG) from
+/// every study kept there.
 pub fn converge_command(
     studies: &[converge::StudyConfig],
     out: &std::path::Path,
     command_line: &str,
+    only: &[String],
+    resume: bool,
     log: &mut dyn FnMut(&str),
 ) -> Result<String, String> {
-    let clock = Instant::now();
-    let mut results = vec![];
+    for o in only {
+        if !studies.iter().any(|s| &s.label == o) {
+            let labels: Vec<&str> = studies.iter().map(|s| s.label.as_str()).collect();
+            return Err(format!("--only {o}: no such study ({})", labels.join(", ")));
+        }
+    }
+    let commit = report::git_revision();
+    let mode = cases::Mode::Full;
+    let mut kept = vec![];
     for s in studies {
-        results.push(converge::run_study(s, log)?);
+        let before = saved::load(out, &s.label, mode)?;
+        let selected = only.is_empty() || only.contains(&s.label);
+        if selected && !(resume && before.is_some()) {
+            let clock = Instant::now();
+            let result = converge::run_study(s, log)?;
+            let saved = saved::SavedCase {
+                case: s.label.clone(),
+                mode: mode.key().into(),
+                commit: commit.clone(),
+                command: command_line.into(),
+                seconds: clock.elapsed().as_secs_f64(),
+                results: vec![result],
+            };
+            saved::save(out, &saved)?;
+            kept.push(saved);
+        } else if let Some(b) = before {
+            log(&format!(
+                "{}: kept from {}",
+                s.label,
+                saved::path(out, &s.label).display()
+            ));
+            kept.push(b);
+        }
+    }
+    let mut provenance = String::from("| study | commit | wall s | run by |\n|---|---|---:|---|\n");
+    for s in &kept {
+        provenance += &format!(
+            "| {} | {} | {:.0} | `{}` |\n",
+            s.case, s.commit, s.seconds, s.command
+        );
     }
     let preamble = format!(
-        "Produced by `{command_line}` at commit {} in {:.0} s. Tables are also CSV files; plots \
-         are log10(error) against log10(wall seconds).",
-        report::git_revision(),
-        clock.elapsed().as_secs_f64()
+        "Report written by `{command_line}` at commit {commit}; each study ran as listed below. \
+         Tables are also CSV files; plots are log10(error) against log10(wall seconds).\n\n\
+         {provenance}"
     );
+    let results: Vec<report::CaseResult> = kept
+        .iter()
+        .flat_map(|s| s.results.iter().cloned())
+        .collect();
     report::write_report(
         out,
         "CONVERGE.md",
