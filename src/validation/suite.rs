@@ -260,13 +260,43 @@ fn conservation_and_symmetry(case: &Case, sym: &Case) -> Result<Vec<CaseResult>,
     res.metric("min_h_l", min_l);
     res.metric("wall_s", solved.wall);
     res.tables.push(table);
+    // the run's own error, estimated against the same run at 100x tighter tolerances: the
+    // scale a round-off asymmetry (LU elimination runs left to right) is to be compared with
+    let tight_scene = scene_for(
+        case,
+        &[
+            format!("solver.rtol={:e}", scene.solver.rtol / 100.0),
+            format!("solver.atol={:e}", scene.solver.atol / 100.0),
+        ],
+    )?;
+    let tight_integ = integrator(&tight_scene, tight_scene.dx());
+    let tight = super::solve_setup(&setup, &y0, tight_integ.as_ref(), &times, 7200.0);
+    completed("symmetry (tight reference)", &tight)?;
+    let error = solved
+        .states
+        .iter()
+        .zip(&tight.states)
+        .map(|(a, b)| {
+            a.iter()
+                .zip(b)
+                .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()))
+        })
+        .fold(0.0f64, f64::max);
     let mut s = CaseResult::new(sym);
     s.note(&format!(
         "Same run as the conservation case (symmetric triangle deposit on a grid symmetric about \
-         x = 0): max over outputs and cells of |h(x) − h(−x)| for both layers. Measured {:.3e}.",
-        asym
+         x = 0): max over outputs and cells of |h(x) − h(−x)| for both layers, {asym:.3e}, \
+         against the run's own error, max over outputs and cells of |h − h_tight| with h_tight \
+         the same run at rtol/100 and atol/100 ({} steps), {error:.3e}. The discrete operator \
+         is mirror-symmetric; round-off (the LU eliminates left to right) breaks the symmetry, \
+         and the yield and front switches turn a tiny asymmetry into a difference in when a \
+         cell switches on each side, so the asymmetry is bounded by the run's error, not by \
+         round-off.",
+        tight.stats().steps
     ));
     s.metric("max_asymmetry", asym);
+    s.metric("max_error_estimate", error);
+    s.metric("asymmetry_over_error", asym / error.max(f64::MIN_POSITIVE));
     Ok(vec![res, s])
 }
 
@@ -757,6 +787,13 @@ fn regularisation(case: &Case) -> Result<CaseResult, String> {
         let tf = setup.diagnostics(&sc, &s.states[1]).trapped_fraction;
         worst_l1 = worst_l1.max(d);
         worst_tf = worst_tf.max((tf - base_tf).abs());
+        let which = if sc.regularisation.delta != bs.regularisation.delta {
+            format!("delta{:e}", sc.regularisation.delta)
+        } else {
+            format!("film{film:e}")
+        };
+        res.metric(&format!("profile_change_{which}"), d);
+        res.metric(&format!("trapped_change_{which}"), (tf - base_tf).abs());
         table.row(vec![
             Val::F(sc.regularisation.delta),
             Val::F(film),
@@ -769,7 +806,10 @@ fn regularisation(case: &Case) -> Result<CaseResult, String> {
     }
     res.note(&format!(
         "Default scene with `{}` (dx = {dx}, t_end = {}); each row changes one constant from the \
-         baseline (first row). Profile change at t = {t_profile}: (Σ|Δ(h_u − film)| + Σ|Δh_l|) Δx / V.",
+         baseline (first row). Profile change at t = {t_profile}: (Σ|Δ(h_u − film)| + Σ|Δh_l|) Δx / V. \
+         The bounds ask that the default constants be converged: a sharper yield (smaller δ) or \
+         a thinner or thicker film changes little; the coarser δ is reported, not bounded (it \
+         is the accuracy a user buys fewer steps with).",
         case.set.join(" "),
         bs.t_end
     ));
