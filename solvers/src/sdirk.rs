@@ -1,5 +1,5 @@
 //! diffsol's singly diagonally implicit Runge–Kutta methods (TR-BDF2, ESDIRK34) on an
-//! [`OdeSystem`] with its analytic sparse Jacobian.
+//! [`OdeSystem`](crate::OdeSystem) with its analytic sparse Jacobian.
 //!
 //! Same adapter ([`crate::bdf`]'s `Equations`) and linear solvers as [`crate::Bdf`]; outputs come
 //! from diffsol's dense interpolation, and the end time is hit exactly (diffsol's stop time).

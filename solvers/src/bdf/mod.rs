@@ -1,4 +1,4 @@
-//! diffsol's adaptive variable-order BDF on an [`OdeSystem`] with its analytic sparse Jacobian.
+//! diffsol's adaptive variable-order BDF on an [`OdeSystem`](crate::OdeSystem) with its analytic sparse Jacobian.
 //!
 //! Outputs are produced by diffsol's dense interpolation between accepted steps, so requested
 //! output times never force extra steps; the end time is hit exactly (diffsol's stop time).
