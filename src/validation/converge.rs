@@ -192,6 +192,12 @@ pub fn run_study(cfg: &StudyConfig, log: &mut dyn FnMut(&str)) -> Result<CaseRes
             }
         }
     }
+    // seconds a whole RK4 run with step factor `f` takes, from a partial run's cost per step
+    let rk4_seconds = |s: &Solved, f: f64| {
+        let st = &s.outcome.stats;
+        let dt = f * dx * dx / scene.physics.alpha;
+        st.wall_seconds / st.steps.max(1) as f64 * ((t_end / dt).ceil() + times.len() as f64)
+    };
     let mut entries = vec![];
     for (method, param, integ, limit) in runs {
         log(&format!("{}: {method} {param:e}", cfg.label));
@@ -201,10 +207,7 @@ pub fn run_study(cfg: &StudyConfig, log: &mut dyn FnMut(&str)) -> Result<CaseRes
             // reported from the probe (extrapolated) instead of spending the limit first, and a
             // probe that finished is the first timed run
             let probe = solve_setup(&setup, &y0, integ.as_ref(), &times, limit.min(RK4_PROBE_S));
-            let stats = &probe.outcome.stats;
-            let per_step = stats.wall_seconds / stats.steps.max(1) as f64;
-            let dt = param * dx * dx / scene.physics.alpha;
-            if !probe.timed_out || per_step * (t_end / dt) > limit {
+            if !probe.timed_out || rk4_seconds(&probe, param) > limit {
                 best = Some(probe);
             }
         }
@@ -223,10 +226,7 @@ pub fn run_study(cfg: &StudyConfig, log: &mut dyn FnMut(&str)) -> Result<CaseRes
         let (status, extrapolated, wall) = if let Some(t) = s.diverged_at {
             (format!("diverged at t = {t:.4e}"), false, s.wall)
         } else if s.timed_out && method == "rk4" {
-            let per_step = s.outcome.stats.wall_seconds / s.outcome.stats.steps.max(1) as f64;
-            let dt = param * dx * dx / scene.physics.alpha;
-            let steps = (t_end / dt).ceil() + times.len() as f64;
-            ("extrapolated".to_string(), true, per_step * steps)
+            ("extrapolated".to_string(), true, rk4_seconds(&s, param))
         } else if s.timed_out {
             (
                 format!("wall-time limit {limit:.0} s at t = {:.4e}", s.outcome.t),

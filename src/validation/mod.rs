@@ -207,28 +207,17 @@ pub fn validate_command(
     let commit = report::git_revision();
     let mut kept: Vec<saved::SavedCase> = vec![];
     let mut missing: Vec<String> = vec![];
+    let keeper = saved::Keeper {
+        out: o.out,
+        mode: o.mode,
+        commit: &commit,
+        command: o.command_line,
+    };
     for name in suite::SUITE {
-        let before = saved::load(o.out, name, o.mode)?;
-        if selected(name) && !(o.resume && before.is_some()) {
-            let (results, seconds) = suite::run_case_logged(name, o.mode, log)?;
-            let s = saved::SavedCase {
-                case: name.to_string(),
-                mode: o.mode.key().to_string(),
-                commit: commit.clone(),
-                command: o.command_line.to_string(),
-                seconds,
-                results,
-            };
-            saved::save(o.out, &s)?;
-            kept.push(s);
-        } else if let Some(s) = before {
-            log(&format!(
-                "case {name}: kept from {}",
-                saved::path(o.out, name).display()
-            ));
-            kept.push(s);
-        } else {
-            missing.push(name.to_string());
+        let run = |log: &mut dyn FnMut(&str)| suite::run_case_logged(name, o.mode, log);
+        match keeper.run_or_keep(name, selected(name), o.resume, run, log)? {
+            Some(s) => kept.push(s),
+            None => missing.push(name.to_string()),
         }
     }
     let mut extra = vec![];
@@ -254,13 +243,7 @@ pub fn validate_command(
         .collect();
     let mut failures: Vec<String> = results.iter().flat_map(|r| r.failures()).collect();
     failures.extend(missing.iter().map(|m| format!("{m}: not run")));
-    let mut provenance = String::from("| case | commit | wall s | run by |\n|---|---|---:|---|\n");
-    for s in &kept {
-        provenance += &format!(
-            "| {} | {} | {:.0} | `{}` |\n",
-            s.case, s.commit, s.seconds, s.command
-        );
-    }
+    let provenance = saved::provenance_table(&kept, "case");
     let preamble = format!(
         "Report written by `{}` at commit {commit} ({} mode; `{}`). Each case ran as listed \
          below (a case kept from an earlier run of the same mode keeps its own commit and \
@@ -312,38 +295,22 @@ pub fn converge_command(
     let commit = report::git_revision();
     let mode = cases::Mode::Full;
     let mut kept = vec![];
+    let keeper = saved::Keeper {
+        out,
+        mode,
+        commit: &commit,
+        command: command_line,
+    };
     for s in studies {
-        let before = saved::load(out, &s.label, mode)?;
         let selected = only.is_empty() || only.contains(&s.label);
-        if selected && !(resume && before.is_some()) {
+        let run = |log: &mut dyn FnMut(&str)| {
             let clock = Instant::now();
             let result = converge::run_study(s, log)?;
-            let saved = saved::SavedCase {
-                case: s.label.clone(),
-                mode: mode.key().into(),
-                commit: commit.clone(),
-                command: command_line.into(),
-                seconds: clock.elapsed().as_secs_f64(),
-                results: vec![result],
-            };
-            saved::save(out, &saved)?;
-            kept.push(saved);
-        } else if let Some(b) = before {
-            log(&format!(
-                "{}: kept from {}",
-                s.label,
-                saved::path(out, &s.label).display()
-            ));
-            kept.push(b);
-        }
+            Ok((vec![result], clock.elapsed().as_secs_f64()))
+        };
+        kept.extend(keeper.run_or_keep(&s.label, selected, resume, run, log)?);
     }
-    let mut provenance = String::from("| study | commit | wall s | run by |\n|---|---|---:|---|\n");
-    for s in &kept {
-        provenance += &format!(
-            "| {} | {} | {:.0} | `{}` |\n",
-            s.case, s.commit, s.seconds, s.command
-        );
-    }
+    let provenance = saved::provenance_table(&kept, "study");
     let preamble = format!(
         "Report written by `{command_line}` at commit {commit}; each study ran as listed below. \
          Tables are also CSV files; plots are log10(error) against log10(wall seconds).\n\n\

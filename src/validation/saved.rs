@@ -49,6 +49,63 @@ pub fn load(out: &Path, case: &str, mode: Mode) -> Result<Option<SavedCase>, Str
     Ok((saved.mode == mode.key() && saved.case == case).then_some(saved))
 }
 
+/// Where kept results go and what they are stamped with.
+pub struct Keeper<'a> {
+    pub out: &'a Path,
+    pub mode: Mode,
+    pub commit: &'a str,
+    pub command: &'a str,
+}
+
+impl Keeper<'_> {
+    /// `case`'s results: run now with `run` (given `log`; returning the results and its wall
+    /// seconds) and
+    /// kept at once when `selected` — unless `resume` finds them already kept — else the kept
+    /// ones, else `None`.
+    pub fn run_or_keep(
+        &self,
+        case: &str,
+        selected: bool,
+        resume: bool,
+        run: impl FnOnce(&mut dyn FnMut(&str)) -> Result<(Vec<CaseResult>, f64), String>,
+        log: &mut dyn FnMut(&str),
+    ) -> Result<Option<SavedCase>, String> {
+        let before = load(self.out, case, self.mode)?;
+        if selected && !(resume && before.is_some()) {
+            let (results, seconds) = run(log)?;
+            let s = SavedCase {
+                case: case.to_string(),
+                mode: self.mode.key().to_string(),
+                commit: self.commit.to_string(),
+                command: self.command.to_string(),
+                seconds,
+                results,
+            };
+            save(self.out, &s)?;
+            return Ok(Some(s));
+        }
+        if before.is_some() {
+            log(&format!(
+                "{case}: kept from {}",
+                path(self.out, case).display()
+            ));
+        }
+        Ok(before)
+    }
+}
+
+/// Markdown table of where each kept case came from; `what` heads the first column.
+pub fn provenance_table(kept: &[SavedCase], what: &str) -> String {
+    let mut s = format!("| {what} | commit | wall s | run by |\n|---|---|---:|---|\n");
+    for k in kept {
+        s += &format!(
+            "| {} | {} | {:.0} | `{}` |\n",
+            k.case, k.commit, k.seconds, k.command
+        );
+    }
+    s
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -323,6 +323,7 @@ pub fn jacobian_dd_error(m: &TwoLayerModel, y: &[f64]) -> f64 {
     m.jacobian_inplace(y, &mut vals);
     let base: Vec<Dd> = y.iter().map(|&v| Dd::from(v)).collect();
     let (mut fp, mut fm) = (base.clone(), base.clone());
+    let mut yy = base.clone();
     let mut worst: f64 = 0.0;
     for col in 0..n {
         let mut ja = vec![0.0; n];
@@ -334,11 +335,11 @@ pub fn jacobian_dd_error(m: &TwoLayerModel, y: &[f64]) -> f64 {
             continue;
         }
         let h = 1e-12 * y[col].abs().max(1e-5);
-        let mut yy = base.clone();
         yy[col] = base[col] + Dd::from(h);
         m.rhs_generic(&yy, &mut fp);
         yy[col] = base[col] - Dd::from(h);
         m.rhs_generic(&yy, &mut fm);
+        yy[col] = base[col];
         for r in 0..n {
             let fd = (fp[r] - fm[r]).to_f64() / (2.0 * h);
             worst = worst.max((ja[r] - fd).abs() / scale);
