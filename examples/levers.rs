@@ -5,7 +5,7 @@
 //! built-in scene, e.g. `domain.dx=0.02 'output.times=[]'`). Set `LIMITER=van_albada|none` to
 //! change the reconstruction.
 
-use levee::physics::flux::Limiter;
+use levee::model::physics::flux::Limiter;
 use levee::run::Setup;
 use levee::scene::Scene;
 use levee_solvers::{Bdf, BdfSettings, Integrator, LinearSolverKind, NullObserver, Problem};

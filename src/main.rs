@@ -132,7 +132,7 @@ enum Command {
         #[arg(long = "only", value_name = "NAME")]
         only: Vec<String>,
         /// Wall-time limit of one case, in seconds.
-        #[arg(long, default_value_t = levee::extreme::CASE_WALL_LIMIT_S)]
+        #[arg(long, default_value_t = levee::commands::extreme::CASE_WALL_LIMIT_S)]
         case_limit: f64,
     },
     /// Run the validation suite and write DIR/REPORT.md (+ CSV and PNG files).
@@ -290,7 +290,7 @@ fn main() -> ExitCode {
             cells,
             repeat,
             out,
-        } => match levee::bench::bench(scene.as_deref(), &set, &cells, repeat, &out) {
+        } => match levee::commands::bench::bench(scene.as_deref(), &set, &cells, repeat, &out) {
             Ok(md) => {
                 let _ = std::fs::write(out.join("bench.md"), &md);
                 print!("{md}");
@@ -308,7 +308,7 @@ fn main() -> ExitCode {
             };
             match scene
                 .map_err(|e| e.to_string())
-                .and_then(|s| levee::bench::bench_one(&s))
+                .and_then(|s| levee::commands::bench::bench_one(&s))
             {
                 Ok(row) => {
                     println!("{}", row.csv());
@@ -328,13 +328,13 @@ fn main() -> ExitCode {
             file,
             times,
             output,
-        } => levee::plot::cli(&file, &times, output),
+        } => levee::commands::plot::cli(&file, &times, output),
         Command::Figures {
             out,
             only,
             set,
             threads,
-        } => levee::figures::cli(&out, &only, &set, threads),
+        } => levee::commands::figures::cli(&out, &only, &set, threads),
         Command::Sweep {
             scene,
             set,
@@ -343,7 +343,7 @@ fn main() -> ExitCode {
             plan,
             collect,
             levee,
-        } => levee::sweep::cli(levee::sweep::SweepArgs {
+        } => levee::commands::sweep::cli(levee::commands::sweep::SweepArgs {
             scene,
             set,
             out,
@@ -356,7 +356,7 @@ fn main() -> ExitCode {
             out,
             only,
             case_limit,
-        } => match levee::extreme::run_cases(&out, &only, case_limit) {
+        } => match levee::commands::extreme::run_cases(&out, &only, case_limit) {
             Ok(table) => {
                 print!("{table}");
                 eprintln!("wrote {}", out.join("EXTREME.md").display());
@@ -418,7 +418,7 @@ fn main() -> ExitCode {
                 progress: !quiet,
                 interrupt: Some(interrupt),
             };
-            report_run("resume", levee::checkpoint::resume(&file, &opts))
+            report_run("resume", levee::run::checkpoint::resume(&file, &opts))
         }
     }
 }
@@ -432,7 +432,7 @@ fn report_run(cmd: &str, result: Result<levee::run::RunSummary, RunError>) -> Ex
             if summary.status.is_completed() {
                 ExitCode::SUCCESS
             } else {
-                eprintln!("\n{}", levee::checkpoint::stop_paragraph(&summary));
+                eprintln!("\n{}", levee::run::checkpoint::stop_paragraph(&summary));
                 ExitCode::from(1)
             }
         }

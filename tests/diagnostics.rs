@@ -1,8 +1,8 @@
 //! Issue 4: the diagnostics (volumes, levee front, yielded band), the domain-end warning, the
 //! stage and physical attributes of a run file, and the plots.
 
-use levee::diagnostics::{edge_warning, DiagnosticParams, Diagnostics, DIAGNOSTICS};
-use levee::grid::Grid;
+use levee::analysis::diagnostics::{edge_warning, DiagnosticParams, Diagnostics, DIAGNOSTICS};
+use levee::model::grid::Grid;
 use levee::output::RunFile;
 use levee::run::{run_scene, RunOptions};
 use levee::scene::Scene;
@@ -179,7 +179,7 @@ fn run_file_has_diagnostics_warnings_and_plots() {
     drop(f);
 
     let png = temp("run.png");
-    levee::plot::plot_run(&path, &[0.0, 0.1], &png).unwrap();
+    levee::commands::plot::plot_run(&path, &[0.0, 0.1], &png).unwrap();
     let bytes = std::fs::read(&png).unwrap();
     assert!(
         bytes.starts_with(b"\x89PNG") && bytes.len() > 10_000,
@@ -250,7 +250,7 @@ fn sulphide_scene_dimensional_mode() {
 /// The figure scenes all load, and the fig 7 / 8a sweeps have the documented members.
 #[test]
 fn figure_scenes_load() {
-    for (file, text) in levee::figures::FIGURE_SCENES {
+    for (file, text) in levee::commands::figures::FIGURE_SCENES {
         let s = Scene::from_toml_str(text, &[]).unwrap_or_else(|e| panic!("{file}: {e}"));
         let on_disk = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
             .join("data/scenes/paper")
@@ -258,8 +258,8 @@ fn figure_scenes_load() {
         assert_eq!(Scene::from_file(&on_disk, &[]).unwrap(), s, "{file}");
         assert_eq!(s.name, file.trim_end_matches(".toml"));
     }
-    let fig8a = Scene::from_toml_str(levee::figures::FIGURE_SCENES[6].1, &[]).unwrap();
-    let m = levee::sweep::members(&fig8a);
+    let fig8a = Scene::from_toml_str(levee::commands::figures::FIGURE_SCENES[6].1, &[]).unwrap();
+    let m = levee::commands::sweep::members(&fig8a);
     assert_eq!(m.len(), 36);
     assert!((fig8a.dx() - 0.02).abs() < 1e-12);
 }

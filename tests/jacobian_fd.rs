@@ -3,10 +3,10 @@
 //! round-off to speak of).
 #![allow(clippy::needless_range_loop)]
 
-use levee::grid::Grid;
+use levee::model::grid::Grid;
+use levee::model::physics::flux::FluxParams;
+use levee::model::physics::rheology::YieldFunction;
 use levee::model::TwoLayerModel;
-use levee::physics::flux::FluxParams;
-use levee::physics::rheology::YieldFunction;
 use levee::validation::suite::{jacobian_dd_error, jacobian_fd_error};
 use levee_solvers::OdeSystem;
 use rand::{Rng, SeedableRng};

@@ -1,8 +1,10 @@
 //! Issue 4: sweeps — members, parallel run with resume, and the plan/collect round trip
 //! (running the planned `levee run` commands directly, as a Slurm array task would).
 
+use levee::commands::sweep::{
+    collect, members, plan, read_csv, run_sweep, COMMANDS_FILE, SLURM_FILE,
+};
 use levee::scene::{Scene, Shape};
-use levee::sweep::{collect, members, plan, read_csv, run_sweep, COMMANDS_FILE, SLURM_FILE};
 use std::path::PathBuf;
 
 fn tiny() -> Scene {
@@ -37,7 +39,7 @@ fn members_cover_the_product_with_equal_volume() {
     assert!(names.contains(&"tiny-quartic-alpha1-mu0.3"), "{names:?}");
     for mm in &m {
         assert!(mm.scene.sweep.is_none());
-        let v = levee::initial::shape_volume(&mm.scene.deposit);
+        let v = levee::model::initial::shape_volume(&mm.scene.deposit);
         assert!((v - 1.0).abs() < 1e-12, "{}: {v}", mm.name);
         if mm.scene.deposit.shape == Shape::Quartic {
             assert!((mm.scene.deposit.height - 15.0 / 16.0).abs() < 1e-12);
@@ -105,10 +107,11 @@ fn plan_collect_round_trip_matches_a_local_sweep_and_resumes() {
     assert_eq!((rows.len(), missing.len()), (3, 1));
     // the sweep plot reads the summary
     let png = dir.join("fig.png");
-    levee::plot::plot_sweep(&rep.summary, &png).unwrap();
+    levee::commands::plot::plot_sweep(&rep.summary, &png).unwrap();
     assert!(std::fs::read(&png).unwrap().starts_with(b"\x89PNG"));
     let series =
-        levee::plot::sweep_series(&std::fs::read_to_string(&rep.summary).unwrap()).unwrap();
+        levee::commands::plot::sweep_series(&std::fs::read_to_string(&rep.summary).unwrap())
+            .unwrap();
     assert_eq!(series.len(), 2);
     assert!(series.iter().all(|s| s.points.len() == 2));
     let _ = std::fs::remove_dir_all(&dir);

@@ -12,7 +12,7 @@
 //! The algorithms are Dekker's and Knuth's error-free transformations (two-sum, and two-product
 //! by fused multiply–add) with one Newton correction for `1/x` and `√x`.
 
-use crate::physics::real::Real;
+use crate::model::physics::real::Real;
 use std::ops::{Add, Mul, Neg, Sub};
 
 /// `hi + lo` with `|lo| ≤ ulp(hi)/2`.

@@ -224,10 +224,12 @@ pub fn validate_command(
     if extreme_wanted {
         let file = o.out.join("EXTREME.md");
         let before = std::fs::read_to_string(&file).ok();
-        let complete = before.as_deref().is_some_and(crate::extreme::is_complete);
+        let complete = before
+            .as_deref()
+            .is_some_and(crate::commands::extreme::is_complete);
         if selected("extreme") && !(o.resume && complete) {
             log("extreme suite ...");
-            extra.push(crate::extreme::run_extreme_suite(o.out)?);
+            extra.push(crate::commands::extreme::run_extreme_suite(o.out)?);
         } else if let Some(text) = before {
             if !complete {
                 missing.push("extreme (EXTREME.md lacks some cases)".into());

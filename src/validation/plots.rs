@@ -1,14 +1,14 @@
 //! PNG line plots with plotters (bitmap backend, text by ab_glyph with the font embedded in
-//! the binary, see [`crate::plot`]).
+//! the binary, see [`crate::commands::plot`]).
 //! Log axes are drawn as log10 of the data on linear axes, labelled `log10(...)`.
 
 use super::report::Plot;
 use plotters::prelude::*;
 use std::path::Path;
 
-/// The embedded DejaVu Sans of [`crate::plot`], so that no system font is needed.
+/// The embedded DejaVu Sans of [`crate::commands::plot`], so that no system font is needed.
 fn font() -> Result<(), String> {
-    crate::plot::font()
+    crate::commands::plot::font()
 }
 
 fn tr(v: f64, log: bool) -> Option<f64> {

@@ -15,12 +15,12 @@
 //! the deposit height that keeps the base deposit's volume (same half-width), as figs 7 and 8a
 //! compare triangular and quartic deposits of the same volume.
 
-use crate::diagnostics::DIAGNOSTICS;
-use crate::initial::shape_volume;
+use crate::analysis::diagnostics::DIAGNOSTICS;
+use crate::analysis::stages;
+use crate::model::initial::shape_volume;
 use crate::output::RunFile;
 use crate::run::{run_scene, RunOptions};
 use crate::scene::{Scene, Shape};
-use crate::stages;
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};

@@ -1,12 +1,14 @@
 //! A run: scene → model → integrator → HDF5 file, and the summary the CLI prints.
 
-use crate::diagnostics::{edge_warning, DiagnosticParams, Diagnostics, DIAGNOSTICS};
-use crate::grid::Grid;
-use crate::initial::{initial_state, InitialState};
+pub mod checkpoint;
+
+use crate::analysis::diagnostics::{edge_warning, DiagnosticParams, Diagnostics, DIAGNOSTICS};
+use crate::model::grid::Grid;
+use crate::model::initial::{initial_state, InitialState};
+use crate::model::physics::flux::FluxParams;
+use crate::model::physics::rheology::YieldFunction;
 use crate::model::TwoLayerModel;
 use crate::output::{DiagnosticSpec, OutputError, RunFileSpec, RunWriter};
-use crate::physics::flux::FluxParams;
-use crate::physics::rheology::YieldFunction;
 use crate::scene::{Method, Scene};
 use levee_solvers::{
     Bdf, BdfSettings, Integrator, Observer, Outcome, Problem, Rk4, Statistics, Status,
@@ -44,9 +46,9 @@ pub struct RunSummary {
     /// Warnings (also stored as the root attribute `warnings`), e.g. domain too small.
     pub warnings: Vec<String>,
     /// Stage transitions detected from `max h_l` at the output times.
-    pub stages: crate::stages::Stages,
+    pub stages: crate::analysis::stages::Stages,
     /// Derived physical quantities (dimensional mode).
-    pub physical: Option<crate::dimensional::Derived>,
+    pub physical: Option<crate::scene::dimensional::Derived>,
 }
 
 impl RunSummary {
@@ -257,7 +259,7 @@ struct FileObserver<'a> {
     /// `(t, max h_l)` at the output times, for the stage detection.
     max_h_l: Vec<(f64, f64)>,
     /// Checkpoints of the full state (issue 5).
-    checkpoint: crate::checkpoint::Checkpointer,
+    checkpoint: crate::run::checkpoint::Checkpointer,
 }
 
 impl FileObserver<'_> {
@@ -319,11 +321,11 @@ pub fn run_scene(scene: &Scene, opts: &RunOptions) -> Result<RunSummary, RunErro
 }
 
 /// [`run_scene`], or with `resume` the continuation of an earlier run of the same scene from
-/// its checkpoint, appending to its file (see [`crate::checkpoint`]).
+/// its checkpoint, appending to its file (see [`crate::run::checkpoint`]).
 pub fn run_scene_from(
     scene: &Scene,
     opts: &RunOptions,
-    resume: Option<&crate::checkpoint::ResumePoint>,
+    resume: Option<&crate::run::checkpoint::ResumePoint>,
 ) -> Result<RunSummary, RunError> {
     let setup = Setup::new(scene)?;
     let path = opts.output.clone().unwrap_or_else(|| scene.output_file());
@@ -364,7 +366,7 @@ pub fn run_scene_from(
             );
             writer.set_status("running")?;
             writer.set_root_attr_str("resumed", &note)?;
-            (r.t, crate::checkpoint::restrict(&setup, &r.y))
+            (r.t, crate::run::checkpoint::restrict(&setup, &r.y))
         }
     };
     let baseline = resume.map(|r| r.baseline).unwrap_or_default();
@@ -396,7 +398,7 @@ pub fn run_scene_from(
         log_span: (t_lo.log10(), scene.t_end.log10().max(t_lo.log10() + 1e-12)),
         edge: None,
         max_h_l: Vec::new(),
-        checkpoint: crate::checkpoint::Checkpointer::new(scene, baseline),
+        checkpoint: crate::run::checkpoint::Checkpointer::new(scene, baseline),
     };
     if resume.is_none() {
         obs.write(0.0, &y0)?;
@@ -425,14 +427,14 @@ pub fn run_scene_from(
         warnings.push(format!("writing a checkpoint failed: {e}"));
     }
     let (ts, ms): (Vec<f64>, Vec<f64>) = obs.max_h_l.iter().copied().unzip();
-    let stages = crate::stages::detect(&ts, &ms);
+    let stages = crate::analysis::stages::detect(&ts, &ms);
     // the latest full state, whatever happened
     let (h_u, h_l) = TwoLayerModel::unpack(&setup.expand(&outcome.y));
     writer.write_final_state(outcome.t, &h_u, &h_l)?;
     // ... and a last checkpoint of it, with the step size and statistics reached
-    let stats = crate::checkpoint::add_stats(&baseline, &outcome.stats);
+    let stats = crate::run::checkpoint::add_stats(&baseline, &outcome.stats);
     let stop_h = outcome.status.info().map_or(f64::NAN, |i| i.h);
-    let mut cp_attrs = crate::checkpoint::stats_attrs(&stats);
+    let mut cp_attrs = crate::run::checkpoint::stats_attrs(&stats);
     cp_attrs.push(("rows", writer.rows() as f64));
     writer.write_checkpoint(outcome.t, stop_h, &h_u, &h_l, &cp_attrs)?;
     for (name, v) in stats.named_counts() {

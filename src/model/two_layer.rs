@@ -2,16 +2,16 @@
 //!
 //! State vector ordered by cell, `y = (h_u,0, h_l,0, h_u,1, h_l,1, …)`, so the Jacobian is
 //! block-banded. Each layer obeys `dh_j/dt = −(Q_{j+½} − Q_{j−½})/Δx` with the face fluxes of
-//! [`crate::physics::flux`] and `Q = 0` on the two end faces, so the discrete mass of each
+//! [`crate::model::physics::flux`] and `Q = 0` on the two end faces, so the discrete mass of each
 //! layer is conserved to round-off whatever the fluxes are.
 //!
 //! The Jacobian is assembled from the exact derivatives of every face flux (see
-//! [`crate::physics::real`]); its pattern, a block-pentadiagonal band of 2×2 blocks
+//! [`crate::model::physics::real`]); its pattern, a block-pentadiagonal band of 2×2 blocks
 //! (cells `j−2 … j+2`), is fixed and covers every limiter and yield branch.
 
-use crate::grid::Grid;
-use crate::physics::flux::{face_flux, FluxParams, STENCIL};
-use crate::physics::real::{Dual, Real};
+use crate::model::grid::Grid;
+use crate::model::physics::flux::{face_flux, FluxParams, STENCIL};
+use crate::model::physics::real::{Dual, Real};
 use levee_solvers::{JacobianPattern, OdeSystem};
 
 /// The semi-discrete two-layer model on a grid.

@@ -19,6 +19,8 @@
 //! (or `key=value` for the top-level keys), apply them, and then validate the
 //! result ([`Scene::validate`]).
 
+pub mod dimensional;
+
 use std::collections::BTreeSet;
 use std::fmt;
 use std::path::{Path, PathBuf};
@@ -27,7 +29,7 @@ use serde::{Deserialize, Deserializer, Serialize};
 
 /// The built-in default scene (the paper's figure 2), embedded from
 /// `data/scenes/figure2.toml`. Parsing it gives [`Scene::default()`].
-pub const DEFAULT_SCENE_TOML: &str = include_str!("../data/scenes/figure2.toml");
+pub const DEFAULT_SCENE_TOML: &str = include_str!("../../data/scenes/figure2.toml");
 
 /// Smallest allowed number of grid cells.
 pub const MIN_CELLS: usize = 8;
@@ -73,13 +75,13 @@ pub struct Scene {
     pub output: Output,
     /// `[physical]`: optional physical parameters in SI units (dimensional mode); when
     /// present, `physics.alpha` (and the deposit size, if given in metres) are derived from
-    /// them. See [`crate::dimensional`].
+    /// them. See [`crate::scene::dimensional`].
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub physical: Option<crate::dimensional::Physical>,
+    pub physical: Option<crate::scene::dimensional::Physical>,
     /// `[sweep]`: optional parameter sweep run by `levee sweep`; ignored by `levee run`.
-    /// See [`crate::sweep`].
+    /// See [`crate::commands::sweep`].
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub sweep: Option<crate::sweep::Sweep>,
+    pub sweep: Option<crate::commands::sweep::Sweep>,
 }
 
 /// `[physics]`: the dimensionless parameters `mu_s` and `alpha` (paper §2).
@@ -470,8 +472,8 @@ const KNOWN_KEYS: &[(&str, &[&str])] = &[
             "checkpoint_seconds",
         ],
     ),
-    ("physical", crate::dimensional::PHYSICAL_KEYS),
-    ("sweep", crate::sweep::SWEEP_KEYS),
+    ("physical", crate::scene::dimensional::PHYSICAL_KEYS),
+    ("sweep", crate::commands::sweep::SWEEP_KEYS),
 ];
 
 fn section_keys(section: &str) -> Option<&'static [&'static str]> {
@@ -1191,7 +1193,7 @@ impl Scene {
             Ok(t) => t,
             Err(e) => return fail(format!("cannot read file: {e}")),
         };
-        let profile = match crate::initial::Profile::parse(&text) {
+        let profile = match crate::model::initial::Profile::parse(&text) {
             Ok(p) => p,
             Err(e) => {
                 return fail(format!(
@@ -1385,7 +1387,7 @@ mod tests {
         s.deposit.profile = Some("p.csv".into());
         s.output.file = Some("o.h5".into());
         let one = Some(1.0);
-        s.physical = Some(crate::dimensional::Physical {
+        s.physical = Some(crate::scene::dimensional::Physical {
             delta_rho: one,
             g: one,
             eta: one,
@@ -1398,7 +1400,7 @@ mod tests {
             contact_angle: one,
             grain_diameter: one,
         });
-        s.sweep = Some(crate::sweep::Sweep::default());
+        s.sweep = Some(crate::commands::sweep::Sweep::default());
         let table: toml::Table = toml::from_str(&s.to_toml()).unwrap();
         let mut from_serde = BTreeSet::new();
         for (k, v) in &table {

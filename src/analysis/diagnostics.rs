@@ -22,7 +22,7 @@
 //! sides together, of the cell faces where `|∂H/∂x| > μ_s` and both neighbouring cells carry
 //! liquid above the film.
 
-use crate::grid::Grid;
+use crate::model::grid::Grid;
 
 /// Liquid thicker than the film by this much counts as liquid (liquid extent, yielded band,
 /// domain-end warning).

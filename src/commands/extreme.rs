@@ -32,7 +32,7 @@ macro_rules! case {
     ($name:literal) => {
         ExtremeCase {
             name: $name,
-            toml: include_str!(concat!("../validation/extreme/", $name, ".toml")),
+            toml: include_str!(concat!("../../validation/extreme/", $name, ".toml")),
         }
     };
 }

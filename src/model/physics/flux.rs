@@ -163,7 +163,7 @@ mod tests {
 #[cfg(test)]
 mod derivative_tests {
     use super::*;
-    use crate::physics::real::Dual;
+    use crate::model::physics::real::Dual;
 
     #[test]
     fn face_flux_gradient_matches_finite_differences() {

@@ -1,6 +1,6 @@
 //! Initial state: a flat bed, a viscous deposit on it, and the coating film (Appendix A).
 
-use crate::grid::Grid;
+use crate::model::grid::Grid;
 use crate::scene::{Deposit, Scene, Shape};
 use std::path::Path;
 

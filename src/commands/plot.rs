@@ -10,18 +10,18 @@
 //! Text is drawn with the DejaVu Sans font embedded in the binary (`data/fonts/`), so no
 //! system font or library is needed. Time axes show `log10 t`.
 
-use crate::diagnostics::{yielded_faces, DiagnosticParams};
-use crate::grid::Grid;
+use crate::analysis::diagnostics::{yielded_faces, DiagnosticParams};
+use crate::analysis::stages;
+use crate::model::grid::Grid;
 use crate::output::RunFile;
 use crate::scene::Scene;
-use crate::stages;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
 use std::sync::OnceLock;
 
 /// The embedded font (DejaVu Sans; licence in `data/fonts/DejaVuSans-LICENSE.txt`).
-static FONT_BYTES: &[u8] = include_bytes!("../data/fonts/DejaVuSans.ttf");
+static FONT_BYTES: &[u8] = include_bytes!("../../data/fonts/DejaVuSans.ttf");
 
 /// Snapshot times used when none are given: those of the paper's fig 2.
 pub const DEFAULT_TIMES: [f64; 5] = [0.0, 0.1, 50.0, 1000.0, 100000.0];
@@ -368,7 +368,7 @@ pub struct SweepSeries {
 
 /// Group a summary CSV's rows into series by shape and α (column `trapped_fraction`).
 pub fn sweep_series(csv: &str) -> Result<Vec<SweepSeries>, String> {
-    let (header, rows) = crate::sweep::read_csv(csv);
+    let (header, rows) = crate::commands::sweep::read_csv(csv);
     let col = |name: &str| {
         header
             .iter()

@@ -108,7 +108,7 @@ pub fn viscous_mobility<R: Real>(u: R) -> R {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::physics::real::Dual;
+    use crate::model::physics::real::Dual;
 
     fn fd(f: impl Fn(f64) -> f64, x: f64) -> f64 {
         let h = 1e-7 * x.abs().max(1e-2);

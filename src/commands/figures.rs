@@ -7,27 +7,45 @@
 //! `DIR/<name>.png` (trapped fraction against μ_s). Runs already complete with the same scene
 //! are not recomputed, so an interrupted `levee figures` resumes.
 
-use crate::plot::{plot_run, plot_sweep};
+use crate::commands::plot::{plot_run, plot_sweep};
+use crate::commands::sweep::{is_done, run_sweep};
 use crate::run::{run_scene, RunOptions};
 use crate::scene::Scene;
-use crate::sweep::{is_done, run_sweep};
 use std::path::{Path, PathBuf};
 
 /// The figure scenes: `(file name, TOML text)`.
 pub const FIGURE_SCENES: [(&str, &str); 8] = [
-    ("fig2.toml", include_str!("../data/scenes/paper/fig2.toml")),
-    ("fig3.toml", include_str!("../data/scenes/paper/fig3.toml")),
-    ("fig4.toml", include_str!("../data/scenes/paper/fig4.toml")),
-    ("fig5.toml", include_str!("../data/scenes/paper/fig5.toml")),
-    ("fig6.toml", include_str!("../data/scenes/paper/fig6.toml")),
-    ("fig7.toml", include_str!("../data/scenes/paper/fig7.toml")),
+    (
+        "fig2.toml",
+        include_str!("../../data/scenes/paper/fig2.toml"),
+    ),
+    (
+        "fig3.toml",
+        include_str!("../../data/scenes/paper/fig3.toml"),
+    ),
+    (
+        "fig4.toml",
+        include_str!("../../data/scenes/paper/fig4.toml"),
+    ),
+    (
+        "fig5.toml",
+        include_str!("../../data/scenes/paper/fig5.toml"),
+    ),
+    (
+        "fig6.toml",
+        include_str!("../../data/scenes/paper/fig6.toml"),
+    ),
+    (
+        "fig7.toml",
+        include_str!("../../data/scenes/paper/fig7.toml"),
+    ),
     (
         "fig8a.toml",
-        include_str!("../data/scenes/paper/fig8a.toml"),
+        include_str!("../../data/scenes/paper/fig8a.toml"),
     ),
     (
         "fig8b.toml",
-        include_str!("../data/scenes/paper/fig8b.toml"),
+        include_str!("../../data/scenes/paper/fig8b.toml"),
     ),
 ];
 

@@ -1,0 +1,8 @@
+//! The command-line edge beyond a single run: `plot`, `figures`, `sweep`, `bench` and
+//! `extreme`. May import every layer below; nothing below imports it.
+
+pub mod bench;
+pub mod extreme;
+pub mod figures;
+pub mod plot;
+pub mod sweep;

@@ -1,0 +1,10 @@
+//! The model: the grid, the initial state, the semi-discrete two-layer system and its
+//! [`physics`] (rheology, face fluxes, dual numbers). Knows nothing of scenes, files or time
+//! stepping; it imports only itself and `levee_solvers`' system trait.
+
+pub mod grid;
+pub mod initial;
+pub mod physics;
+pub mod two_layer;
+
+pub use two_layer::TwoLayerModel;
