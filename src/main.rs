@@ -132,7 +132,7 @@ enum Command {
         #[arg(long = "only", value_name = "NAME")]
         only: Vec<String>,
         /// Wall-time limit of one case, in seconds.
-        #[arg(long, default_value_t = levee::commands::extreme::CASE_WALL_LIMIT_S)]
+        #[arg(long, default_value_t = levee::validation::extreme::CASE_WALL_LIMIT_S)]
         case_limit: f64,
     },
     /// Run the validation suite and write DIR/REPORT.md (+ CSV and PNG files).
@@ -356,7 +356,7 @@ fn main() -> ExitCode {
             out,
             only,
             case_limit,
-        } => match levee::commands::extreme::run_cases(&out, &only, case_limit) {
+        } => match levee::validation::extreme::run_cases(&out, &only, case_limit) {
             Ok(table) => {
                 print!("{table}");
                 eprintln!("wrote {}", out.join("EXTREME.md").display());
@@ -418,7 +418,7 @@ fn main() -> ExitCode {
                 progress: !quiet,
                 interrupt: Some(interrupt),
             };
-            report_run("resume", levee::run::checkpoint::resume(&file, &opts))
+            report_run("resume", levee::run::resume(&file, &opts))
         }
     }
 }
@@ -432,7 +432,7 @@ fn report_run(cmd: &str, result: Result<levee::run::RunSummary, RunError>) -> Ex
             if summary.status.is_completed() {
                 ExitCode::SUCCESS
             } else {
-                eprintln!("\n{}", levee::run::checkpoint::stop_paragraph(&summary));
+                eprintln!("\n{}", levee::run::stop_paragraph(&summary));
                 ExitCode::from(1)
             }
         }

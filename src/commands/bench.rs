@@ -7,8 +7,7 @@
 
 use crate::run::{integrator, Setup};
 use crate::scene::Scene;
-use crate::validation::plots::render;
-use crate::validation::report::Plot;
+use crate::validation::plots::{render, Plot};
 use levee_solvers::{NullObserver, Problem, Statistics};
 use std::path::Path;
 use std::process::Command;

@@ -2,7 +2,6 @@
 //! `extreme`. May import every layer below; nothing below imports it.
 
 pub mod bench;
-pub mod extreme;
 pub mod figures;
 pub mod plot;
 pub mod sweep;

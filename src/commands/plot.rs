@@ -15,13 +15,10 @@ use crate::analysis::stages;
 use crate::model::grid::Grid;
 use crate::output::RunFile;
 use crate::scene::Scene;
+use crate::validation::plots::font;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
-use std::sync::OnceLock;
-
-/// The embedded font (DejaVu Sans; licence in `data/fonts/DejaVuSans-LICENSE.txt`).
-static FONT_BYTES: &[u8] = include_bytes!("../../data/fonts/DejaVuSans.ttf");
 
 /// Snapshot times used when none are given: those of the paper's fig 2.
 pub const DEFAULT_TIMES: [f64; 5] = [0.0, 0.1, 50.0, 1000.0, 100000.0];
@@ -29,20 +26,6 @@ pub const DEFAULT_TIMES: [f64; 5] = [0.0, 0.1, 50.0, 1000.0, 100000.0];
 const SAND: RGBColor = RGBColor(214, 180, 120);
 const LIQUID: RGBColor = RGBColor(70, 120, 200);
 const YIELD: RGBColor = RGBColor(40, 170, 60);
-
-/// Register the embedded font with plotters (once); every PNG in levee uses it.
-pub(crate) fn font() -> Result<(), String> {
-    static REGISTERED: OnceLock<Result<(), String>> = OnceLock::new();
-    REGISTERED
-        .get_or_init(|| {
-            for style in [FontStyle::Normal, FontStyle::Bold] {
-                plotters::style::register_font("sans-serif", style, FONT_BYTES)
-                    .map_err(|_| "cannot load the embedded font".to_string())?;
-            }
-            Ok(())
-        })
-        .clone()
-}
 
 fn err<E: std::fmt::Display>(e: E) -> String {
     e.to_string()

@@ -17,66 +17,12 @@
 
 use crate::analysis::diagnostics::DIAGNOSTICS;
 use crate::analysis::stages;
-use crate::model::initial::shape_volume;
+use crate::model::initial::{shape_volume, Mound};
 use crate::output::RunFile;
 use crate::run::{run_scene, RunOptions};
 use crate::scene::{Scene, Shape};
-use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
-
-/// `[sweep]`: the values swept over; an empty or missing list keeps the base scene's value.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct Sweep {
-    /// Values of `physics.mu_s`.
-    pub mu_s: Vec<f64>,
-    /// Values of `physics.alpha`.
-    pub alpha: Vec<f64>,
-    /// Deposit shapes.
-    pub shape: Vec<Shape>,
-    /// Keep the base deposit's volume when the shape changes (by scaling the height).
-    pub equal_volume: bool,
-}
-
-impl Default for Sweep {
-    fn default() -> Self {
-        Sweep {
-            mu_s: Vec::new(),
-            alpha: Vec::new(),
-            shape: Vec::new(),
-            equal_volume: true,
-        }
-    }
-}
-
-/// The keys of `[sweep]`, for the scene's list of known keys.
-pub const SWEEP_KEYS: &[&str] = &["mu_s", "alpha", "shape", "equal_volume"];
-
-impl Sweep {
-    /// Check the values; errors are `(dotted field, value, reason)`.
-    pub fn check(&self) -> Result<(), (String, String, String)> {
-        for (i, &v) in self.mu_s.iter().enumerate() {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err((
-                    format!("sweep.mu_s[{i}]"),
-                    v.to_string(),
-                    "must be a finite number >= 0".into(),
-                ));
-            }
-        }
-        for (i, &v) in self.alpha.iter().enumerate() {
-            if !(v.is_finite() && v > 0.0) {
-                return Err((
-                    format!("sweep.alpha[{i}]"),
-                    v.to_string(),
-                    "must be a finite number > 0".into(),
-                ));
-            }
-        }
-        Ok(())
-    }
-}
 
 /// Short text for a number in a member name: `0.05` → `0.05`, `10` → `10`.
 fn num(v: f64) -> String {
@@ -112,7 +58,7 @@ pub fn members(base: &Scene) -> Vec<Member> {
     } else {
         sw.shape.clone()
     };
-    let base_volume = shape_volume(&base.deposit);
+    let base_volume = shape_volume(&base.deposit.mound());
     let mut out = Vec::new();
     for &shape in &shapes {
         for &alpha in &alphas {
@@ -124,9 +70,9 @@ pub fn members(base: &Scene) -> Vec<Member> {
                 if shape != base.deposit.shape {
                     s.deposit.shape = shape;
                     if sw.equal_volume && s.deposit.profile.is_none() {
-                        let unit = shape_volume(&crate::scene::Deposit {
+                        let unit = shape_volume(&Mound {
                             height: 1.0,
-                            ..s.deposit.clone()
+                            ..s.deposit.mound()
                         });
                         s.deposit.height = base_volume / unit;
                     }

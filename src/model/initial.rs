@@ -1,11 +1,53 @@
 //! Initial state: a flat bed, a viscous deposit on it, and the coating film (Appendix A).
 
 use crate::model::grid::Grid;
-use crate::scene::{Deposit, Scene, Shape};
-use std::path::Path;
+use serde::{Deserialize, Serialize};
+
+/// Shape of the initial viscous deposit `h_u(x, 0)` (excluding the precursor
+/// film), with height `h`, half-width `w` and centre `c`. The exact formulae
+/// are those of the initial-condition code; in outline:
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum Shape {
+    /// `"triangle"`: `h (1 - |x - c| / w)` for `|x - c| < w` (paper, fig. 2).
+    #[default]
+    Triangle,
+    /// `"quartic"`: a smooth quartic bump of height `h` and half-width `w`
+    /// (paper, fig. 7d).
+    Quartic,
+    /// `"parabola"`: `h (1 - ((x - c) / w)^2)` for `|x - c| < w`.
+    Parabola,
+}
+
+/// An analytic deposit: a `shape` of maximum thickness `height` on
+/// `[centre - half_width, centre + half_width]`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Mound {
+    pub shape: Shape,
+    pub height: f64,
+    pub half_width: f64,
+    pub centre: f64,
+}
+
+/// The deposit of an initial state: an analytic mound or a tabulated profile.
+#[derive(Debug, Clone, PartialEq)]
+pub enum InitialDeposit {
+    Mound(Mound),
+    Profile(Profile),
+}
+
+impl InitialDeposit {
+    /// Thickness of the deposit (film excluded) at `x`.
+    pub fn thickness(&self, x: f64) -> f64 {
+        match self {
+            InitialDeposit::Mound(m) => deposit_shape(m, x),
+            InitialDeposit::Profile(p) => p.eval(x),
+        }
+    }
+}
 
 /// Thickness of the deposit alone (film excluded) at `x`.
-pub fn deposit_shape(d: &Deposit, x: f64) -> f64 {
+pub fn deposit_shape(d: &Mound, x: f64) -> f64 {
     let r = (x - d.centre) / d.half_width;
     if r.abs() >= 1.0 {
         return 0.0;
@@ -19,7 +61,7 @@ pub fn deposit_shape(d: &Deposit, x: f64) -> f64 {
 }
 
 /// Exact volume of a shaped deposit, `∫ h dx`.
-pub fn shape_volume(d: &Deposit) -> f64 {
+pub fn shape_volume(d: &Mound) -> f64 {
     let hw = d.height * d.half_width;
     match d.shape {
         Shape::Triangle => hw,
@@ -37,13 +79,6 @@ pub struct Profile {
 }
 
 impl Profile {
-    /// Read and check a profile; errors name `deposit.profile` and the line.
-    pub fn read(path: &Path) -> Result<Profile, String> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| format!("deposit.profile = {:?}: cannot read: {e}", path))?;
-        Self::parse(&text).map_err(|e| format!("deposit.profile = {:?}: {e}", path))
-    }
-
     /// Parse CSV text.
     pub fn parse(text: &str) -> Result<Profile, String> {
         let (mut x, mut h) = (Vec::new(), Vec::new());
@@ -110,30 +145,24 @@ pub struct InitialState {
     pub deposit_volume: f64,
 }
 
-/// Build the initial state of a scene on its grid.
-pub fn initial_state(scene: &Scene, grid: &Grid) -> Result<InitialState, String> {
-    let profile = match &scene.deposit.profile {
-        Some(p) => Some(Profile::read(p)?),
-        None => None,
-    };
-    let deposit: Vec<f64> = grid
-        .x
-        .iter()
-        .map(|&x| match &profile {
-            Some(p) => p.eval(x),
-            None => deposit_shape(&scene.deposit, x),
-        })
-        .collect();
+/// The initial state on `grid`: `deposit` plus a uniform `film` of liquid on a flat bed of
+/// thickness `bed`.
+pub fn initial_state(
+    grid: &Grid,
+    deposit: &InitialDeposit,
+    film: f64,
+    bed: f64,
+) -> Result<InitialState, String> {
+    let deposit: Vec<f64> = grid.x.iter().map(|&x| deposit.thickness(x)).collect();
     let deposit_volume = grid.integrate(&deposit);
     if !(deposit_volume > 0.0) {
         return Err(
             "deposit: the deposit has no volume on this grid (refine domain.dx or widen it)".into(),
         );
     }
-    let film = scene.regularisation.film;
     Ok(InitialState {
         h_u: deposit.iter().map(|d| d + film).collect(),
-        h_l: vec![scene.bed.thickness; grid.cells()],
+        h_l: vec![bed; grid.cells()],
         deposit_volume,
     })
 }
@@ -146,9 +175,11 @@ mod tests {
     fn discrete_volumes_approach_exact_volumes() {
         let grid = Grid::new(10.0, 5000);
         for shape in [Shape::Triangle, Shape::Parabola, Shape::Quartic] {
-            let d = Deposit {
+            let d = Mound {
                 shape,
-                ..Deposit::default()
+                height: 1.0,
+                half_width: 1.0,
+                centre: 0.0,
             };
             let v: f64 = grid.integrate(
                 &grid

@@ -8,16 +8,16 @@
 //! killed even with SIGKILL leaves every row so far plus a checkpoint at most N steps or M
 //! seconds old.
 //!
-//! [`resume`] (`levee resume FILE.h5`) continues such a run to its end time: it reads the scene
+//! [`super::solve::resume`] (`levee resume FILE.h5`) continues such a run to its end time: it reads the scene
 //! stored in the file, restarts the integrator from the latest checkpoint (BDF restarts at
 //! order 1 with the checkpointed step size) and appends the remaining output times to the
 //! same file. Rows written after the checkpoint by the run that was killed are kept; the
 //! resumed run only adds output times after the last row. The statistics in `/solver` and in
 //! later checkpoints are cumulative over every session of the run.
 
+use super::setup::{RunError, Setup};
 use crate::model::TwoLayerModel;
 use crate::output::{CheckpointRecord, OutputError, RunFile, RunWriter};
-use crate::run::{RunError, RunOptions, RunSummary, Setup};
 use crate::scene::Scene;
 use levee_solvers::Statistics;
 use std::path::Path;
@@ -223,49 +223,6 @@ pub fn load(path: &Path) -> Result<(Scene, ResumePoint), RunError> {
         )));
     }
     Ok((scene, point))
-}
-
-/// `levee resume FILE`: continue an interrupted, killed or failed run to its end time,
-/// appending to the same file.
-pub fn resume(path: &Path, opts: &RunOptions) -> Result<RunSummary, RunError> {
-    let (scene, point) = load(path)?;
-    let opts = RunOptions {
-        output: Some(path.to_path_buf()),
-        force: false,
-        ..opts.clone()
-    };
-    crate::run::run_scene_from(&scene, &opts, Some(&point))
-}
-
-/// One readable paragraph for a run that stopped before its end time: why, where, what it
-/// cost, what is saved and how to go on.
-pub fn stop_paragraph(summary: &RunSummary) -> String {
-    let s = &summary.stats;
-    let file = summary.path.display();
-    let why = match &summary.status {
-        levee_solvers::Status::Interrupted(_) => {
-            "The run was interrupted (Ctrl-C, SIGTERM or a limit)".to_string()
-        }
-        other => format!("The run failed ({})", other.tag().replace('_', " ")),
-    };
-    format!(
-        "{why}: {}. It had taken {} steps ({} rejected by the error test, {} Newton failures, \
-         {} Newton iterations). The file {file} is closed and consistent: it holds all {} \
-         outputs written so far and the latest full state at t = {:.6e} (/final and \
-         /checkpoint); its `status` attribute says why it stopped and /solver holds the \
-         statistics. Continue it to t_end with `levee resume {file}`.",
-        {
-            let text = summary.status.to_string();
-            text.split_once(": ")
-                .map_or(text.clone(), |(_, rest)| rest.to_string())
-        },
-        s.steps,
-        s.error_test_failures,
-        s.newton_failures,
-        s.newton_iterations,
-        summary.outputs_written,
-        summary.t_reached,
-    )
 }
 
 #[cfg(test)]

@@ -20,12 +20,15 @@
 //! result ([`Scene::validate`]).
 
 pub mod dimensional;
+pub mod sweep;
 
 use std::collections::BTreeSet;
 use std::fmt;
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Deserializer, Serialize};
+
+use crate::model::initial::{InitialDeposit, Mound, Profile};
 
 /// The built-in default scene (the paper's figure 2), embedded from
 /// `data/scenes/figure2.toml`. Parsing it gives [`Scene::default()`].
@@ -79,9 +82,9 @@ pub struct Scene {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub physical: Option<crate::scene::dimensional::Physical>,
     /// `[sweep]`: optional parameter sweep run by `levee sweep`; ignored by `levee run`.
-    /// See [`crate::commands::sweep`].
+    /// See [`crate::scene::sweep`].
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub sweep: Option<crate::commands::sweep::Sweep>,
+    pub sweep: Option<crate::scene::sweep::Sweep>,
 }
 
 /// `[physics]`: the dimensionless parameters `mu_s` and `alpha` (paper §2).
@@ -109,21 +112,7 @@ pub struct Bed {
     pub thickness: f64,
 }
 
-/// Shape of the initial viscous deposit `h_u(x, 0)` (excluding the precursor
-/// film), with height `h`, half-width `w` and centre `c`. The exact formulae
-/// are those of the initial-condition code; in outline:
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "lowercase")]
-pub enum Shape {
-    /// `"triangle"`: `h (1 - |x - c| / w)` for `|x - c| < w` (paper, fig. 2).
-    #[default]
-    Triangle,
-    /// `"quartic"`: a smooth quartic bump of height `h` and half-width `w`
-    /// (paper, fig. 7d).
-    Quartic,
-    /// `"parabola"`: `h (1 - ((x - c) / w)^2)` for `|x - c| < w`.
-    Parabola,
-}
+pub use crate::model::initial::Shape;
 
 /// `[deposit]`: the initial viscous deposit on top of the bed.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -310,6 +299,31 @@ impl Default for Bed {
     }
 }
 
+impl Deposit {
+    /// The analytic deposit (`shape`, `height`, `half_width`, `centre`), ignoring `profile`.
+    pub fn mound(&self) -> Mound {
+        Mound {
+            shape: self.shape,
+            height: self.height,
+            half_width: self.half_width,
+            centre: self.centre,
+        }
+    }
+
+    /// The deposit as the model's initial-state parameter: the `profile` file read and parsed
+    /// if given, else the analytic mound. Errors name `deposit.profile`.
+    pub fn initial(&self) -> Result<InitialDeposit, String> {
+        let Some(path) = &self.profile else {
+            return Ok(InitialDeposit::Mound(self.mound()));
+        };
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| format!("deposit.profile = {:?}: cannot read: {e}", path))?;
+        Profile::parse(&text)
+            .map(InitialDeposit::Profile)
+            .map_err(|e| format!("deposit.profile = {:?}: {e}", path))
+    }
+}
+
 impl Default for Deposit {
     fn default() -> Self {
         Deposit {
@@ -473,7 +487,7 @@ const KNOWN_KEYS: &[(&str, &[&str])] = &[
         ],
     ),
     ("physical", crate::scene::dimensional::PHYSICAL_KEYS),
-    ("sweep", crate::commands::sweep::SWEEP_KEYS),
+    ("sweep", crate::scene::sweep::SWEEP_KEYS),
 ];
 
 fn section_keys(section: &str) -> Option<&'static [&'static str]> {
@@ -1193,7 +1207,7 @@ impl Scene {
             Ok(t) => t,
             Err(e) => return fail(format!("cannot read file: {e}")),
         };
-        let profile = match crate::model::initial::Profile::parse(&text) {
+        let profile = match Profile::parse(&text) {
             Ok(p) => p,
             Err(e) => {
                 return fail(format!(
@@ -1400,7 +1414,7 @@ mod tests {
             contact_angle: one,
             grain_diameter: one,
         });
-        s.sweep = Some(crate::commands::sweep::Sweep::default());
+        s.sweep = Some(crate::scene::sweep::Sweep::default());
         let table: toml::Table = toml::from_str(&s.to_toml()).unwrap();
         let mut from_serde = BTreeSet::new();
         for (k, v) in &table {

@@ -8,8 +8,9 @@
 //! exceed its wall-time limit reports the extrapolated cost, seconds per step × steps needed,
 //! labelled as such.
 
-use super::report::{CaseResult, Plot, Table, Val};
-use super::{l1_distance, log_times, solve_setup, Solved};
+use super::common::{l1_distance, log_times, solve_setup, Solved};
+use super::plots::Plot;
+use super::report::{CaseResult, Table, Val};
 use crate::run::Setup;
 use crate::scene::Scene;
 use levee_solvers::sdirk::{Sdirk, SdirkSettings};
@@ -65,8 +66,9 @@ impl StudyConfig {
 /// The default study: the figure-2 scene to t = 1 on its own grid (dx = 0.004), to t = 16 on
 /// dx = 0.02 (RK4 affordable), and the implicit methods alone to t = 1e5 on dx = 0.02.
 pub fn default_studies() -> Result<Vec<StudyConfig>, String> {
-    let sc =
-        |set: &[&str]| super::scene_with(&set.iter().map(|s| s.to_string()).collect::<Vec<_>>());
+    let sc = |set: &[&str]| {
+        super::common::scene_with(&set.iter().map(|s| s.to_string()).collect::<Vec<_>>())
+    };
     let mut a = StudyConfig::new(
         "figure2_dx0.004_t1",
         sc(&["domain.dx=0.004", "t_end=1", "output.times=[]"])?,
@@ -434,7 +436,7 @@ pub fn studies_from_args(
     } else {
         let sc = match scene {
             Some(p) => Scene::from_file(p, set).map_err(|e| e.to_string())?,
-            None => super::scene_with(set)?,
+            None => super::common::scene_with(set)?,
         };
         let label = format!("{}_dx{}_t{}", sc.name, sc.dx(), sc.t_end);
         vec![StudyConfig::new(&label, sc)]

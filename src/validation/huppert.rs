@@ -14,8 +14,9 @@
 //! `x_f = η_f (α V³ t)^{1/5}`.
 
 use super::cases::Case;
-use super::report::{CaseResult, Plot, Table, Val};
-use super::{scene_with, solve_setup};
+use super::common::{scene_with, solve_setup};
+use super::plots::Plot;
+use super::report::{CaseResult, Table, Val};
 use crate::model::TwoLayerModel;
 use crate::run::Setup;
 use levee_solvers::{Bdf, BdfSettings};

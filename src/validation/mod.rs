@@ -7,168 +7,18 @@
 //! `tests/validation_fast.rs` runs the fast mode and fails if a bound is crossed.
 
 pub mod cases;
+pub mod common;
 pub mod converge;
 pub mod double_double;
+pub mod extreme;
 pub mod huppert;
 pub mod plots;
 pub mod report;
 pub mod saved;
 pub mod suite;
 
-use crate::model::TwoLayerModel;
-use crate::run::Setup;
-use crate::scene::{Scene, DEFAULT_SCENE_TOML};
-use levee_solvers::{Integrator, Observer, Outcome, Problem, Statistics};
-use std::ops::ControlFlow;
+pub use common::scene_with;
 use std::time::Instant;
-
-/// The default scene with `set` overrides (`section.key=value`).
-pub fn scene_with(set: &[String]) -> Result<Scene, String> {
-    Scene::from_toml_str(DEFAULT_SCENE_TOML, set).map_err(|e| e.to_string())
-}
-
-/// A finished in-memory solve: the states at the requested times.
-pub struct Solved {
-    pub outcome: Outcome,
-    pub times: Vec<f64>,
-    pub states: Vec<Vec<f64>>,
-    /// Wall seconds of the whole `integrate` call.
-    pub wall: f64,
-    /// Time at which the state left `|y| < 1e3` (or became non-finite): a blown-up solve.
-    pub diverged_at: Option<f64>,
-    /// The wall-time limit stopped the solve.
-    pub timed_out: bool,
-    /// How many timed runs this is the best of (1 for a single solve).
-    pub repeats: usize,
-}
-
-impl Solved {
-    pub fn stats(&self) -> &Statistics {
-        &self.outcome.stats
-    }
-    /// The recorded state at time `t` (exact match within 1e-9 relative).
-    pub fn at(&self, t: f64) -> Option<&[f64]> {
-        self.times
-            .iter()
-            .position(|&s| (s - t).abs() <= 1e-9 * t.abs().max(1e-300))
-            .map(|k| self.states[k].as_slice())
-    }
-}
-
-/// Records outputs and stops a solve once `limit` wall seconds have passed.
-struct TimedRecorder {
-    times: Vec<f64>,
-    states: Vec<Vec<f64>>,
-    start: Instant,
-    limit: f64,
-    diverged_at: Option<f64>,
-    timed_out: bool,
-}
-
-impl Observer for TimedRecorder {
-    fn output(&mut self, t: f64, y: &[f64]) -> Result<(), String> {
-        self.times.push(t);
-        self.states.push(y.to_vec());
-        Ok(())
-    }
-    fn step(&mut self, t: f64, _h: f64, y: &[f64], s: &Statistics) -> ControlFlow<()> {
-        if y.iter().any(|v| !(v.abs() < 1e3)) {
-            self.diverged_at = Some(t);
-            return ControlFlow::Break(());
-        }
-        if s.steps % 64 == 0 && self.start.elapsed().as_secs_f64() > self.limit {
-            self.timed_out = true;
-            return ControlFlow::Break(());
-        }
-        ControlFlow::Continue(())
-    }
-}
-
-/// Integrate `setup`'s model from `y0` to the last of `times` with `integ`, recording the states
-/// at `times` (sorted, > 0). `wall_limit` seconds interrupts the solve (`Status::Interrupted`).
-pub fn solve_setup(
-    setup: &Setup,
-    y0: &[f64],
-    integ: &dyn Integrator,
-    times: &[f64],
-    wall_limit: f64,
-) -> Solved {
-    let t_end = *times.last().expect("at least one output time");
-    let mut rec = TimedRecorder {
-        times: vec![],
-        states: vec![],
-        start: Instant::now(),
-        limit: wall_limit,
-        diverged_at: None,
-        timed_out: false,
-    };
-    let clock = Instant::now();
-    let outcome = integ.integrate(
-        &Problem {
-            system: &setup.model,
-            y0,
-            t0: 0.0,
-            t_end,
-            output_times: times,
-        },
-        &mut rec,
-    );
-    let diverged_at = rec.diverged_at.or(match &outcome.status {
-        levee_solvers::Status::NonFiniteState(i) => Some(i.t),
-        _ => None,
-    });
-    Solved {
-        outcome,
-        times: rec.times,
-        states: rec.states,
-        wall: clock.elapsed().as_secs_f64(),
-        diverged_at,
-        timed_out: rec.timed_out,
-        repeats: 1,
-    }
-}
-
-/// Build the setup of `scene` and solve it with `integ`.
-pub fn solve(
-    scene: &Scene,
-    integ: &dyn Integrator,
-    times: &[f64],
-    wall_limit: f64,
-) -> Result<(Setup, Solved), String> {
-    let setup = Setup::new(scene).map_err(|e| e.to_string())?;
-    let y0 = setup.y0();
-    let solved = solve_setup(&setup, &y0, integ, times, wall_limit);
-    Ok((setup, solved))
-}
-
-/// L1 distance of two states (both layers), `Σ (|Δh_u| + |Δh_l|) Δx`.
-pub fn l1_distance(a: &[f64], b: &[f64], dx: f64) -> f64 {
-    a.iter().zip(b).map(|(x, y)| (x - y).abs()).sum::<f64>() * dx
-}
-
-/// Restrict a state on a grid of `2N` cells to `N` cells by averaging pairs (exact for cell
-/// averages when the coarse faces are every other fine face).
-pub fn restrict(fine: &[f64]) -> Vec<f64> {
-    let (u, l) = TwoLayerModel::unpack(fine);
-    let avg = |v: &[f64]| -> Vec<f64> { v.chunks(2).map(|c| 0.5 * (c[0] + c[1])).collect() };
-    TwoLayerModel::pack(&avg(&u), &avg(&l))
-}
-
-/// Observed order from differences on three successive grids (ratio 2).
-pub fn observed_order(coarse_diff: f64, fine_diff: f64) -> f64 {
-    (coarse_diff / fine_diff).log2()
-}
-
-/// Log-spaced times `lo … hi`, `per_decade` per decade, `hi` included.
-pub fn log_times(lo: f64, hi: f64, per_decade: usize) -> Vec<f64> {
-    let n = ((hi / lo).log10() * per_decade as f64).round() as usize;
-    let mut v: Vec<f64> = (0..n)
-        .map(|k| lo * 10f64.powf(k as f64 / per_decade as f64))
-        .filter(|&t| t < hi * (1.0 - 1e-9))
-        .collect();
-    v.push(hi);
-    v
-}
 
 /// What `levee validate` runs and where it writes.
 pub struct ValidateOptions<'a> {
@@ -226,10 +76,10 @@ pub fn validate_command(
         let before = std::fs::read_to_string(&file).ok();
         let complete = before
             .as_deref()
-            .is_some_and(crate::commands::extreme::is_complete);
+            .is_some_and(crate::validation::extreme::is_complete);
         if selected("extreme") && !(o.resume && complete) {
             log("extreme suite ...");
-            extra.push(crate::commands::extreme::run_extreme_suite(o.out)?);
+            extra.push(crate::validation::extreme::run_extreme_suite(o.out)?);
         } else if let Some(text) = before {
             if !complete {
                 missing.push("extreme (EXTREME.md lacks some cases)".into());

@@ -1,14 +1,58 @@
 //! PNG line plots with plotters (bitmap backend, text by ab_glyph with the font embedded in
-//! the binary, see [`crate::commands::plot`]).
+//! the binary, also used by `crate::commands::plot`).
 //! Log axes are drawn as log10 of the data on linear axes, labelled `log10(...)`.
 
-use super::report::Plot;
 use plotters::prelude::*;
 use std::path::Path;
+use std::sync::OnceLock;
 
-/// The embedded DejaVu Sans of [`crate::commands::plot`], so that no system font is needed.
-fn font() -> Result<(), String> {
-    crate::commands::plot::font()
+/// A line plot (log axes optional), rendered to PNG by [`render`].
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+pub struct Plot {
+    pub file: String,
+    pub title: String,
+    pub xlabel: String,
+    pub ylabel: String,
+    pub log_x: bool,
+    pub log_y: bool,
+    /// Draw markers instead of lines.
+    pub points: bool,
+    pub series: Vec<(String, Vec<(f64, f64)>)>,
+}
+
+impl Plot {
+    pub fn new(file: &str, title: &str, xlabel: &str, ylabel: &str) -> Self {
+        Plot {
+            file: file.into(),
+            title: title.into(),
+            xlabel: xlabel.into(),
+            ylabel: ylabel.into(),
+            log_x: false,
+            log_y: false,
+            points: false,
+            series: vec![],
+        }
+    }
+    pub fn series(&mut self, label: &str, pts: Vec<(f64, f64)>) {
+        self.series.push((label.into(), pts));
+    }
+}
+
+/// The embedded font (DejaVu Sans; licence in `data/fonts/DejaVuSans-LICENSE.txt`).
+static FONT_BYTES: &[u8] = include_bytes!("../../data/fonts/DejaVuSans.ttf");
+
+/// Register the embedded font with plotters (once); every PNG in levee uses it.
+pub fn font() -> Result<(), String> {
+    static REGISTERED: OnceLock<Result<(), String>> = OnceLock::new();
+    REGISTERED
+        .get_or_init(|| {
+            for style in [FontStyle::Normal, FontStyle::Bold] {
+                plotters::style::register_font("sans-serif", style, FONT_BYTES)
+                    .map_err(|_| "cannot load the embedded font".to_string())?;
+            }
+            Ok(())
+        })
+        .clone()
 }
 
 fn tr(v: f64, log: bool) -> Option<f64> {

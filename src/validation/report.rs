@@ -1,7 +1,7 @@
 //! Results of the cases as data, and the report: `REPORT.md`, one CSV per table, PNG plots.
 
 use super::cases::{Bound, Case};
-use super::plots;
+use super::plots::{self, Plot};
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -83,38 +83,6 @@ impl Table {
             s += &(r.iter().map(Val::csv).collect::<Vec<_>>().join(",") + "\n");
         }
         s
-    }
-}
-
-/// A line plot (log axes optional), rendered to PNG by [`plots::render`].
-#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
-pub struct Plot {
-    pub file: String,
-    pub title: String,
-    pub xlabel: String,
-    pub ylabel: String,
-    pub log_x: bool,
-    pub log_y: bool,
-    /// Draw markers instead of lines.
-    pub points: bool,
-    pub series: Vec<(String, Vec<(f64, f64)>)>,
-}
-
-impl Plot {
-    pub fn new(file: &str, title: &str, xlabel: &str, ylabel: &str) -> Self {
-        Plot {
-            file: file.into(),
-            title: title.into(),
-            xlabel: xlabel.into(),
-            ylabel: ylabel.into(),
-            log_x: false,
-            log_y: false,
-            points: false,
-            series: vec![],
-        }
-    }
-    pub fn series(&mut self, label: &str, pts: Vec<(f64, f64)>) {
-        self.series.push((label.into(), pts));
     }
 }
 

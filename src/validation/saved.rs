@@ -110,7 +110,8 @@ pub fn provenance_table(kept: &[SavedCase], what: &str) -> String {
 mod tests {
     use super::*;
     use crate::validation::cases::Bound;
-    use crate::validation::report::{Plot, Table, Val};
+    use crate::validation::plots::Plot;
+    use crate::validation::report::{Table, Val};
 
     #[test]
     fn a_saved_case_reads_back_with_nan_and_every_part() {

@@ -1,8 +1,10 @@
 //! Cases 2–8 and the suite runner.
 
 use super::cases::{Case, Mode};
-use super::report::{CaseResult, Plot, Table, Val};
-use super::{huppert, l1_distance, restrict, scene_with, solve, Solved};
+use super::common::{l1_distance, restrict, scene_with, solve, Solved};
+use super::huppert;
+use super::plots::Plot;
+use super::report::{CaseResult, Table, Val};
 use crate::model::TwoLayerModel;
 use crate::run::{integrator, Setup};
 use crate::scene::Scene;
@@ -270,7 +272,7 @@ fn conservation_and_symmetry(case: &Case, sym: &Case) -> Result<Vec<CaseResult>,
         ],
     )?;
     let tight_integ = integrator(&tight_scene, tight_scene.dx());
-    let tight = super::solve_setup(&setup, &y0, tight_integ.as_ref(), &times, 7200.0);
+    let tight = super::common::solve_setup(&setup, &y0, tight_integ.as_ref(), &times, 7200.0);
     completed("symmetry (tight reference)", &tight)?;
     let error = solved
         .states
@@ -534,11 +536,11 @@ fn bdf_vs_rk4(case: &Case) -> Result<CaseResult, String> {
         ],
     );
     // the previous (larger) step's run, to measure RK4's own error by step halving
-    let mut previous: Option<(f64, super::Solved)> = None;
+    let mut previous: Option<(f64, super::common::Solved)> = None;
     for &f in &factors {
         let dt = f * dx * dx / alpha;
         let rk = Rk4::new(dt);
-        let r = super::solve_setup(&setup, &setup.y0(), &rk, &times, wall);
+        let r = super::common::solve_setup(&setup, &setup.y0(), &rk, &times, wall);
         if let Some((fp, p)) = &previous {
             for (k, &t) in r.times.iter().enumerate() {
                 if let Some(yp) = p.at(t) {

@@ -1,0 +1,417 @@
+//! The run loop: a scene solved into its HDF5 file (or in memory), resumed from a
+//! checkpoint, and the summary the CLI prints.
+
+use super::checkpoint::{self, ResumePoint};
+use super::setup::{integrator, integrator_with_h0, Expand, RunError, Setup};
+use crate::analysis::diagnostics::{edge_warning, Diagnostics, DIAGNOSTICS};
+use crate::model::TwoLayerModel;
+use crate::output::{DiagnosticSpec, OutputError, RunFileSpec, RunWriter};
+use crate::scene::Scene;
+use levee_solvers::{Observer, Outcome, Problem, Statistics, Status};
+use std::ops::ControlFlow;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+
+/// Everything a run needs besides its scene.
+#[derive(Debug, Clone, Default)]
+pub struct RunOptions {
+    /// Output file; `None` uses the scene's.
+    pub output: Option<PathBuf>,
+    /// Overwrite an existing output file.
+    pub force: bool,
+    /// Show a progress bar on stderr.
+    pub progress: bool,
+    /// Set to `true` (e.g. by a signal handler) to stop the run cleanly.
+    pub interrupt: Option<Arc<AtomicBool>>,
+}
+
+/// What a run did.
+#[derive(Debug, Clone)]
+pub struct RunSummary {
+    pub path: PathBuf,
+    pub status: Status,
+    pub stats: Statistics,
+    pub method: &'static str,
+    pub t_reached: f64,
+    pub initial: Diagnostics,
+    pub last: Diagnostics,
+    pub outputs_written: usize,
+    pub deposit_volume: f64,
+    /// Warnings (also stored as the root attribute `warnings`), e.g. domain too small.
+    pub warnings: Vec<String>,
+    /// Stage transitions detected from `max h_l` at the output times.
+    pub stages: crate::analysis::stages::Stages,
+    /// Derived physical quantities (dimensional mode).
+    pub physical: Option<crate::scene::dimensional::Derived>,
+}
+
+impl RunSummary {
+    /// Relative change of the liquid and granular volumes.
+    pub fn mass_change(&self) -> (f64, f64) {
+        (
+            (self.last.mass_u - self.initial.mass_u) / self.initial.mass_u,
+            (self.last.mass_l - self.initial.mass_l) / self.initial.mass_l,
+        )
+    }
+
+    /// Human-readable report.
+    pub fn report(&self) -> String {
+        let (du, dl) = self.mass_change();
+        let s = &self.stats;
+        let mut out = String::new();
+        out += &format!("{}: {}\n", self.path.display(), self.status);
+        out += &format!(
+            "  t reached {:.6e}; {} outputs written\n",
+            self.t_reached, self.outputs_written
+        );
+        out += &format!(
+            "  mass change: liquid {du:+.3e}, grains {dl:+.3e} (relative)\n  trapped fraction {:.4}; max h_l {:.5}; min h_u {:.3e}; min h_l {:.3e}\n",
+            self.last.trapped_fraction, self.last.max_h_l, self.last.min_h_u, self.last.min_h_l
+        );
+        out += &format!(
+            "  inside crests {:.4}, outside {:.4}; x_c {:.4}, x_f {:.4}, yielded length {:.4}, liquid extent {:.4}\n  {}\n",
+            self.last.inside_crests,
+            self.last.outside_crests,
+            self.last.x_c,
+            self.last.x_f,
+            self.last.yielded_length,
+            self.last.liquid_extent,
+            self.stages.describe()
+        );
+        if let Some(p) = &self.physical {
+            out += &p.describe(f64::NAN, self.t_reached);
+        }
+        for w in &self.warnings {
+            out += &format!("  warning: {w}\n");
+        }
+        out += &format!(
+            "  {}: {} steps, {} rejected, {} Newton iterations ({} failures), {} LU, {} Jacobians, {} RHS; {:.2} s solver + {:.2} s output\n",
+            self.method,
+            s.steps,
+            s.error_test_failures,
+            s.newton_iterations,
+            s.newton_failures,
+            s.lu_factorisations,
+            s.jacobian_evaluations,
+            s.rhs_evaluations,
+            s.wall_seconds,
+            s.output_seconds
+        );
+        out
+    }
+}
+
+/// Streams outputs into the file, shows progress, and honours interrupts.
+struct FileObserver<'a> {
+    scene: &'a Scene,
+    setup: &'a Setup,
+    writer: &'a mut RunWriter,
+    interrupt: Option<Arc<AtomicBool>>,
+    bar: Option<indicatif::ProgressBar>,
+    last: Diagnostics,
+    log_span: (f64, f64),
+    /// First "domain too small" warning: (t, message).
+    edge: Option<(f64, String)>,
+    /// `(t, max h_l)` at the output times, for the stage detection.
+    max_h_l: Vec<(f64, f64)>,
+    /// Checkpoints of the full state (issue 5).
+    checkpoint: checkpoint::Checkpointer,
+}
+
+impl FileObserver<'_> {
+    /// Append a row from a model state.
+    fn write(&mut self, t: f64, y: &[f64]) -> Result<(), OutputError> {
+        let y = self.setup.expand(y);
+        let (h_u, h_l) = TwoLayerModel::unpack(&y);
+        let d = self.setup.diagnostics(self.scene, &y);
+        self.writer.append(t, &h_u, &h_l, &d.values())?;
+        self.writer.write_final_state(t, &h_u, &h_l)?;
+        if self.edge.is_none() {
+            let p = self.setup.diagnostic_params(self.scene);
+            self.edge = edge_warning(&h_u, &h_l, &p).map(|w| (t, w));
+        }
+        self.max_h_l.push((t, d.max_h_l));
+        self.last = d;
+        Ok(())
+    }
+}
+
+impl Observer for FileObserver<'_> {
+    fn output(&mut self, t: f64, y: &[f64]) -> Result<(), String> {
+        self.write(t, y).map_err(|e| e.to_string())
+    }
+
+    fn step(&mut self, t: f64, h: f64, y: &[f64], stats: &Statistics) -> ControlFlow<()> {
+        if self.checkpoint.due(stats.steps) {
+            self.checkpoint
+                .write(self.writer, self.setup, t, h, y, stats);
+        }
+        if let Some(bar) = &self.bar {
+            let (lo, hi) = self.log_span;
+            let frac = ((t.max(1e-300).log10() - lo) / (hi - lo)).clamp(0.0, 1.0);
+            bar.set_position((frac * 1000.0) as u64);
+            if stats.steps % 20 == 0 {
+                bar.set_message(format!(
+                    "t = {t:.3e}  dt = {h:.2e}  steps {}  LU {}",
+                    stats.steps, stats.lu_factorisations
+                ));
+            }
+        }
+        match &self.interrupt {
+            Some(flag) if flag.load(Ordering::Relaxed) => ControlFlow::Break(()),
+            _ => ControlFlow::Continue(()),
+        }
+    }
+}
+
+/// Status text stored in the file.
+pub fn status_text(status: &Status) -> String {
+    // `Display` already reads `complete`, `interrupted: <why>; reached t = …` or
+    // `failed: <why>; reached t = …, last step size …, order …`.
+    status.to_string()
+}
+
+/// Run a scene to its end time (or until it fails or is interrupted), writing its file.
+pub fn run_scene(scene: &Scene, opts: &RunOptions) -> Result<RunSummary, RunError> {
+    run_scene_from(scene, opts, None)
+}
+
+/// [`run_scene`], or with `resume` the continuation of an earlier run of the same scene from
+/// its checkpoint, appending to its file (see [`crate::run::checkpoint`]).
+pub fn run_scene_from(
+    scene: &Scene,
+    opts: &RunOptions,
+    resume: Option<&ResumePoint>,
+) -> Result<RunSummary, RunError> {
+    let setup = Setup::new(scene)?;
+    let path = opts.output.clone().unwrap_or_else(|| scene.output_file());
+    let names: Vec<DiagnosticSpec> = DIAGNOSTICS
+        .iter()
+        .map(|(n, u, l)| DiagnosticSpec {
+            name: n.to_string(),
+            units: u.to_string(),
+            long_name: l.to_string(),
+        })
+        .collect();
+    let scene_toml = scene.to_toml();
+    let mut writer = match resume {
+        None => RunWriter::create(&RunFileSpec {
+            path: &path,
+            force: opts.force,
+            scene_toml: &scene_toml,
+            x: &setup.grid.x,
+            dx: setup.grid.dx,
+            trajectory: scene.output.trajectory,
+            diagnostics: &names,
+        })?,
+        Some(_) => RunWriter::open_append(&path)?,
+    };
+    let y0 = setup.y0();
+    let initial = setup.diagnostics(scene, &setup.expand(&y0));
+    let mut times = scene.output_times();
+    let (t0, start) = match resume {
+        None => (0.0, y0.clone()),
+        Some(r) => {
+            let after = r.last_row_t.unwrap_or(r.t).max(r.t);
+            times.retain(|&t| t > after);
+            let note = format!(
+                "resumed from the checkpoint at t = {:e} ({} steps so far) on {}",
+                r.t,
+                r.baseline.steps,
+                chrono::Utc::now().to_rfc3339_opts(chrono::SecondsFormat::Secs, true)
+            );
+            writer.set_status("running")?;
+            writer.set_root_attr_str("resumed", &note)?;
+            (r.t, checkpoint::restrict(&setup, &r.y))
+        }
+    };
+    let baseline = resume.map(|r| r.baseline).unwrap_or_default();
+    let integ = integrator_with_h0(scene, setup.model.grid.dx, resume.and_then(|r| r.h));
+    writer.set_solver_attr_str("method", integ.name())?;
+    writer.set_solver_attr_f64("rtol", scene.solver.rtol)?;
+    writer.set_solver_attr_f64("atol", scene.solver.atol)?;
+    let bar = opts.progress.then(|| {
+        let bar = indicatif::ProgressBar::new(1000);
+        bar.set_style(
+            indicatif::ProgressStyle::with_template("{elapsed_precise} [{bar:30}] log t  {msg}")
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+                .progress_chars("=> "),
+        );
+        bar
+    });
+    let t_lo = times
+        .first()
+        .copied()
+        .unwrap_or(scene.t_end)
+        .min(scene.t_end);
+    let mut obs = FileObserver {
+        scene,
+        setup: &setup,
+        writer: &mut writer,
+        interrupt: opts.interrupt.clone(),
+        bar,
+        last: initial,
+        log_span: (t_lo.log10(), scene.t_end.log10().max(t_lo.log10() + 1e-12)),
+        edge: None,
+        max_h_l: Vec::new(),
+        checkpoint: checkpoint::Checkpointer::new(scene, baseline),
+    };
+    if resume.is_none() {
+        obs.write(0.0, &y0)?;
+    }
+    let outcome: Outcome = integ.integrate(
+        &Problem {
+            system: &setup.model,
+            y0: &start,
+            t0,
+            t_end: scene.t_end,
+            output_times: &times,
+        },
+        &mut obs,
+    );
+    if let Some(bar) = &obs.bar {
+        bar.finish_and_clear();
+    }
+    let last = obs.last;
+    let mut warnings: Vec<String> = obs
+        .edge
+        .take()
+        .map(|(t, w)| format!("from t = {t:.4e}: {w}"))
+        .into_iter()
+        .collect();
+    if let Some(e) = obs.checkpoint.error.take() {
+        warnings.push(format!("writing a checkpoint failed: {e}"));
+    }
+    let (ts, ms): (Vec<f64>, Vec<f64>) = obs.max_h_l.iter().copied().unzip();
+    let stages = crate::analysis::stages::detect(&ts, &ms);
+    // the latest full state, whatever happened
+    let (h_u, h_l) = TwoLayerModel::unpack(&setup.expand(&outcome.y));
+    writer.write_final_state(outcome.t, &h_u, &h_l)?;
+    // ... and a last checkpoint of it, with the step size and statistics reached
+    let stats = checkpoint::add_stats(&baseline, &outcome.stats);
+    let stop_h = outcome.status.info().map_or(f64::NAN, |i| i.h);
+    let mut cp_attrs = checkpoint::stats_attrs(&stats);
+    cp_attrs.push(("rows", writer.rows() as f64));
+    writer.write_checkpoint(outcome.t, stop_h, &h_u, &h_l, &cp_attrs)?;
+    for (name, v) in stats.named_counts() {
+        writer.set_solver_attr_u64(name, v)?;
+    }
+    writer.set_solver_attr_f64("wall_seconds", stats.wall_seconds)?;
+    writer.set_solver_attr_f64("output_seconds", stats.output_seconds)?;
+    writer.set_solver_attr_f64("rhs_seconds", stats.rhs_seconds)?;
+    writer.set_solver_attr_f64("jacobian_seconds", stats.jacobian_seconds)?;
+    writer.set_solver_attr_f64("lu_seconds", stats.lu_seconds)?;
+    writer.set_solver_attr_f64("solve_seconds", stats.solve_seconds)?;
+    writer.set_solver_attr_str("status", outcome.status.tag())?;
+    if let Some(info) = outcome.status.info() {
+        writer.set_solver_attr_f64("stop_t", info.t)?;
+        writer.set_solver_attr_f64("stop_h", info.h)?;
+        writer.set_solver_attr_u64("stop_order", info.order as u64)?;
+    }
+    writer.set_status(&status_text(&outcome.status))?;
+    writer.set_root_attr_str("warnings", &warnings.join("\n"))?;
+    for (name, t) in stages.named() {
+        writer.set_solver_attr_f64(&format!("stage_{name}"), t)?;
+    }
+    let rows = writer.rows();
+    drop(writer);
+    let physical = scene.physical.as_ref().map(|p| {
+        let mut d = p.derive();
+        d.deposit_height
+            .get_or_insert(scene.deposit.height * d.length);
+        d
+    });
+    if let Some(d) = &physical {
+        d.write(&path).map_err(|e| {
+            RunError::Output(OutputError::invalid(
+                &path,
+                format!("cannot write /physical: {e}"),
+            ))
+        })?;
+    }
+    Ok(RunSummary {
+        path: path.clone(),
+        status: outcome.status,
+        stats,
+        method: integ.name(),
+        t_reached: outcome.t,
+        initial,
+        last,
+        outputs_written: rows,
+        deposit_volume: setup.initial.deposit_volume,
+        warnings,
+        stages,
+        physical,
+    })
+}
+
+/// Run a scene in memory (no file), returning the outcome and the states at the output times
+/// (tests, convergence studies). States and `outcome.y` are whole-domain.
+pub fn solve_in_memory(
+    scene: &Scene,
+) -> Result<(Setup, Outcome, levee_solvers::Recorder), RunError> {
+    let setup = Setup::new(scene)?;
+    let y0 = setup.y0();
+    let times = scene.output_times();
+    let integ = integrator(scene, setup.model.grid.dx);
+    let mut rec = levee_solvers::Recorder::default();
+    let mut outcome = integ.integrate(
+        &Problem {
+            system: &setup.model,
+            y0: &y0,
+            t0: 0.0,
+            t_end: scene.t_end,
+            output_times: &times,
+        },
+        &mut Expand {
+            setup: &setup,
+            inner: &mut rec,
+        },
+    );
+    outcome.y = setup.expand(&outcome.y);
+    Ok((setup, outcome, rec))
+}
+
+/// `levee resume FILE`: continue an interrupted, killed or failed run to its end time,
+/// appending to the same file.
+pub fn resume(path: &Path, opts: &RunOptions) -> Result<RunSummary, RunError> {
+    let (scene, point) = checkpoint::load(path)?;
+    let opts = RunOptions {
+        output: Some(path.to_path_buf()),
+        force: false,
+        ..opts.clone()
+    };
+    run_scene_from(&scene, &opts, Some(&point))
+}
+
+/// One readable paragraph for a run that stopped before its end time: why, where, what it
+/// cost, what is saved and how to go on.
+pub fn stop_paragraph(summary: &RunSummary) -> String {
+    let s = &summary.stats;
+    let file = summary.path.display();
+    let why = match &summary.status {
+        levee_solvers::Status::Interrupted(_) => {
+            "The run was interrupted (Ctrl-C, SIGTERM or a limit)".to_string()
+        }
+        other => format!("The run failed ({})", other.tag().replace('_', " ")),
+    };
+    format!(
+        "{why}: {}. It had taken {} steps ({} rejected by the error test, {} Newton failures, \
+         {} Newton iterations). The file {file} is closed and consistent: it holds all {} \
+         outputs written so far and the latest full state at t = {:.6e} (/final and \
+         /checkpoint); its `status` attribute says why it stopped and /solver holds the \
+         statistics. Continue it to t_end with `levee resume {file}`.",
+        {
+            let text = summary.status.to_string();
+            text.split_once(": ")
+                .map_or(text.clone(), |(_, rest)| rest.to_string())
+        },
+        s.steps,
+        s.error_test_failures,
+        s.newton_failures,
+        s.newton_iterations,
+        summary.outputs_written,
+        summary.t_reached,
+    )
+}
