@@ -321,7 +321,7 @@ fn main() -> ExitCode {
             }
         }
         Command::Scene => {
-            print!("{DEFAULT_SCENE_TOML}");
+            print!("{}", levee::scene::documented_default());
             ExitCode::SUCCESS
         }
         Command::Plot {

@@ -115,21 +115,6 @@ pub struct Physical {
     pub grain_diameter: Option<f64>,
 }
 
-/// The keys of `[physical]`, for the scene's list of known keys.
-pub const PHYSICAL_KEYS: &[&str] = &[
-    "delta_rho",
-    "g",
-    "eta",
-    "b",
-    "m",
-    "bed_thickness",
-    "deposit_height",
-    "deposit_half_width",
-    "gamma",
-    "contact_angle",
-    "grain_diameter",
-];
-
 /// Standard gravity, the default of `physical.g`.
 pub const G_DEFAULT: f64 = 9.81;
 
@@ -149,9 +134,9 @@ pub struct Derived {
 }
 
 impl Physical {
-    /// Check the values; errors are `(dotted field, value, reason)`.
+    /// The keys required when the section is present (their ranges, like those of every
+    /// key, are in the table of `super::keys`); errors are `(dotted field, value, reason)`.
     pub fn check(&self) -> Result<(), (String, String, String)> {
-        let err = |k: &str, v: String, r: &str| Err((format!("physical.{k}"), v, r.to_string()));
         let required = [
             ("delta_rho", self.delta_rho),
             ("eta", self.eta),
@@ -159,39 +144,14 @@ impl Physical {
             ("m", self.m),
             ("bed_thickness", self.bed_thickness),
         ];
-        for (k, v) in required {
-            match v {
-                None => return err(k, "(unset)".into(), "is required in [physical]"),
-                Some(v) if !(v.is_finite() && v > 0.0) => {
-                    return err(k, v.to_string(), "must be a finite number > 0")
-                }
-                _ => {}
-            }
+        match required.iter().find(|(_, v)| v.is_none()) {
+            Some((k, _)) => Err((
+                format!("physical.{k}"),
+                "(unset)".into(),
+                "is required in [physical]".into(),
+            )),
+            None => Ok(()),
         }
-        let optional = [
-            ("g", self.g),
-            ("deposit_height", self.deposit_height),
-            ("deposit_half_width", self.deposit_half_width),
-            ("gamma", self.gamma),
-            ("grain_diameter", self.grain_diameter),
-        ];
-        for (k, v) in optional {
-            if let Some(v) = v {
-                if !(v.is_finite() && v > 0.0) {
-                    return err(k, v.to_string(), "must be a finite number > 0");
-                }
-            }
-        }
-        if let Some(th) = self.contact_angle {
-            if !(0.0..=180.0).contains(&th) {
-                return err(
-                    "contact_angle",
-                    th.to_string(),
-                    "must be in [0, 180] degrees",
-                );
-            }
-        }
-        Ok(())
     }
 
     /// The derived quantities (call after [`Physical::check`]; unset required values are NaN).
@@ -324,10 +284,5 @@ mod tests {
             ..p.clone()
         };
         assert_eq!(missing.check().unwrap_err().0, "physical.eta");
-        let bad = Physical {
-            contact_angle: Some(200.0),
-            ..p
-        };
-        assert_eq!(bad.check().unwrap_err().0, "physical.contact_angle");
     }
 }

@@ -28,31 +28,3 @@ impl Default for Sweep {
         }
     }
 }
-
-/// The keys of `[sweep]`, for the scene's list of known keys.
-pub const SWEEP_KEYS: &[&str] = &["mu_s", "alpha", "shape", "equal_volume"];
-
-impl Sweep {
-    /// Check the values; errors are `(dotted field, value, reason)`.
-    pub fn check(&self) -> Result<(), (String, String, String)> {
-        for (i, &v) in self.mu_s.iter().enumerate() {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err((
-                    format!("sweep.mu_s[{i}]"),
-                    v.to_string(),
-                    "must be a finite number >= 0".into(),
-                ));
-            }
-        }
-        for (i, &v) in self.alpha.iter().enumerate() {
-            if !(v.is_finite() && v > 0.0) {
-                return Err((
-                    format!("sweep.alpha[{i}]"),
-                    v.to_string(),
-                    "must be a finite number > 0".into(),
-                ));
-            }
-        }
-        Ok(())
-    }
-}

@@ -7,13 +7,13 @@ This mirrors, operation for operation, the Rust code it copies:
   for ``a < 0``; ``F(s) = s`` when ``mu_s == 0``; the mobilities ``M_l`` (clamped at 0),
   ``dM_l/dh_l``, ``M_g`` in its cancellation-free form (0 where ``H^1.5 + h_u^1.5 <= 0``),
   ``dM_g/dh_u`` and ``h_u^3``, all with negative thicknesses counted as 0;
-* ``src/physics/flux.rs`` -- the Kurganov-Tadmor central-upwind face flux with the minmod
+* ``src/model/physics/flux.rs`` -- the Kurganov-Tadmor central-upwind face flux with the minmod
   limiter and the central free-surface slope ``s = (H_{j+1} - H_j)/dx``;
-* ``src/model.rs`` -- the cell-centred grid on [-X, X], one mirror ghost cell at each end
+* ``src/model/two_layer.rs`` -- the cell-centred grid on [-X, X], one mirror ghost cell at each end
   (the face stencil uses cells j-1 .. j+2), zero flux through the two end faces, the
   interleaved state ``(h_u0, h_l0, h_u1, h_l1, ...)`` and
   ``dh_j/dt = -(Q_{j+1/2} - Q_{j-1/2}) / dx``;
-* ``src/initial.rs`` / ``src/grid.rs`` -- shaped deposit (triangle/parabola/quartic) plus the
+* ``src/model/initial.rs`` / ``src/model/grid.rs`` -- shaped deposit (triangle/parabola/quartic) plus the
   film on a flat bed, cell centres ``x_j = -X + (j + 1/2) dx`` with ``N = round(2X/dx)``.
 
 The Jacobian of this system is banded with 5 sub- and 5 super-diagonals in the interleaved
@@ -85,7 +85,7 @@ class Params:
 
 
 # ---------------------------------------------------------------------------------------------
-# grid and initial state (src/grid.rs, src/initial.rs)
+# grid and initial state (src/model/grid.rs, src/model/initial.rs)
 # ---------------------------------------------------------------------------------------------
 
 
@@ -202,7 +202,7 @@ def viscous_mobility(u):
 
 
 # ---------------------------------------------------------------------------------------------
-# face flux (src/physics/flux.rs) and the semi-discrete system (src/model.rs)
+# face flux (src/model/physics/flux.rs) and the semi-discrete system (src/model/two_layer.rs)
 # ---------------------------------------------------------------------------------------------
 
 

@@ -1,0 +1,355 @@
+//! The scene's types: one struct per section, with serde's parsing (unknown keys are errors,
+//! float keys accept integers) and the quantities derived from a scene (cells, dx, output
+//! times). Keys, defaults, ranges and docs are in the table of [`super::keys`].
+
+use std::fmt;
+use std::path::PathBuf;
+
+use serde::{Deserialize, Deserializer, Serialize};
+
+pub use crate::model::initial::Shape;
+use crate::model::initial::{InitialDeposit, Mound, Profile};
+
+/// Smallest allowed number of grid cells.
+pub const MIN_CELLS: usize = 8;
+/// Largest allowed number of grid cells.
+pub const MAX_CELLS: usize = 10_000_000;
+/// Largest number of log-spaced output times `output.per_decade` may produce.
+pub const MAX_LOG_OUTPUT_TIMES: usize = 1_000_000;
+
+/// Relative tolerance used to merge output times and to compare `dx` with
+/// `2 X / cells`.
+pub(super) const REL_TOL: f64 = 1e-9;
+
+/// A complete run description. See the module documentation for the format.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Scene {
+    /// Name of the run, used for the default output file `<name>.h5`.
+    pub name: String,
+    /// Final (dimensionless) time of the simulation.
+    #[serde(deserialize_with = "de_f64")]
+    pub t_end: f64,
+    /// `[physics]`:
+    pub physics: Physics,
+    /// `[bed]`:
+    pub bed: Bed,
+    /// `[deposit]`:
+    pub deposit: Deposit,
+    /// `[domain]`:
+    pub domain: Domain,
+    /// `[regularisation]`:
+    pub regularisation: Regularisation,
+    /// `[solver]`:
+    pub solver: SolverSettings,
+    /// `[output]`:
+    pub output: Output,
+    /// `[physical]`:
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub physical: Option<crate::scene::dimensional::Physical>,
+    /// `[sweep]`:
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sweep: Option<crate::scene::sweep::Sweep>,
+}
+
+/// `[physics]`: the dimensionless parameters `mu_s` and `alpha` (paper §2).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Physics {
+    /// Yield gradient `mu_s`:
+    #[serde(deserialize_with = "de_f64")]
+    pub mu_s: f64,
+    /// Viscosity ratio `alpha = b sqrt(m L Δρ g) / η` (eq.
+    #[serde(deserialize_with = "de_f64")]
+    pub alpha: f64,
+}
+
+/// `[bed]`: the granular layer.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Bed {
+    /// Initial thickness of the (flat) granular bed, `h_l(x, 0)`.
+    #[serde(deserialize_with = "de_f64")]
+    pub thickness: f64,
+}
+
+/// `[deposit]`: the initial viscous deposit on top of the bed.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Deposit {
+    /// Analytic shape:
+    pub shape: Shape,
+    /// Maximum thickness of the deposit.
+    #[serde(deserialize_with = "de_f64")]
+    pub height: f64,
+    /// Half-width of the deposit:
+    #[serde(deserialize_with = "de_f64")]
+    pub half_width: f64,
+    /// Position of the centre of the deposit.
+    #[serde(deserialize_with = "de_f64")]
+    pub centre: f64,
+    /// Optional CSV file giving the initial deposit thickness as a function of `x`; when given it overrides `shape`, `height`, `half_width` and `centre`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub profile: Option<PathBuf>,
+}
+
+/// `[domain]`: the computational domain `[-half_width, half_width]` and its
+/// uniform grid of `N` cells of width `dx = 2 half_width / N`.
+///
+/// Give the grid by `cells` or by `dx`. A scene that sets only `cells` gets
+/// exactly that many cells (the default `dx` is then dropped); one that sets
+/// only `dx` gets `N = round(2 half_width / dx)`; if both are given they must
+/// agree. Likewise a command-line override of one of them replaces the other.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(from = "DomainToml")]
+pub struct Domain {
+    /// Half-width `X` of the domain `[-X, X]`; zero-gradient boundary conditions are applied at both ends.
+    pub half_width: f64,
+    /// Number of grid cells `N`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cells: Option<usize>,
+    /// Grid spacing.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub dx: Option<f64>,
+    /// Whether the grid must be symmetric about `x = 0` while avoiding it (no grid point at `x = 0`; paper, Appendix A).
+    pub symmetric: bool,
+    /// Solve only `x > 0` with a mirror (zero-flux) condition at `x = 0`, for deposits symmetric about 0:
+    pub mirror: bool,
+}
+
+/// `[regularisation]`: the two regularisations of Appendix A.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Regularisation {
+    /// Thickness of the thin viscous precursor film coating the whole bed in addition to the deposit, so that gradients stay finite at the edge of the deposit.
+    #[serde(deserialize_with = "de_f64")]
+    pub film: f64,
+    /// Constant under the square root of the smoothed yield function (A1), `max(0, s) ≈ (s + sqrt(s^2 + delta)) / 2`.
+    #[serde(deserialize_with = "de_f64")]
+    pub delta: f64,
+}
+
+/// Time-integration method.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum Method {
+    /// `"bdf"`:
+    #[default]
+    Bdf,
+    /// `"rk4"`:
+    Rk4,
+}
+
+/// `[solver]`: time integration settings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SolverSettings {
+    /// Integration method:
+    pub method: Method,
+    /// Relative error tolerance (BDF).
+    #[serde(deserialize_with = "de_f64")]
+    pub rtol: f64,
+    /// Absolute error tolerance (BDF).
+    #[serde(deserialize_with = "de_f64")]
+    pub atol: f64,
+    /// RK4 step factor:
+    #[serde(deserialize_with = "de_f64")]
+    pub rk4_factor: f64,
+    /// Maximum number of time steps before the run is abandoned.
+    pub max_steps: usize,
+}
+
+/// `[output]`: the output file and the times at which the state is saved.
+///
+/// The state is saved at the union of `times`, the log-spaced series
+/// `t_min 10^(k / per_decade)` (k = 0, 1, ...) up to `t_end`, and `t_end`
+/// itself; see [`Scene::output_times`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Output {
+    /// Output HDF5 file.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub file: Option<PathBuf>,
+    /// Explicit output times.
+    #[serde(deserialize_with = "de_f64_vec")]
+    pub times: Vec<f64>,
+    /// Number of log-spaced output times per decade, starting at `t_min`; `0` disables the series.
+    pub per_decade: usize,
+    /// First time of the log-spaced series.
+    #[serde(deserialize_with = "de_f64")]
+    pub t_min: f64,
+    /// Whether to also record the trajectory of scalar diagnostics at every solver step (not only at the output times).
+    pub trajectory: bool,
+    /// Write a checkpoint of the full solver state (state, time, step size and statistics:
+    pub checkpoint_steps: usize,
+    /// ...
+    #[serde(deserialize_with = "de_f64")]
+    pub checkpoint_seconds: f64,
+}
+
+impl Deposit {
+    /// The analytic deposit (`shape`, `height`, `half_width`, `centre`), ignoring `profile`.
+    pub fn mound(&self) -> Mound {
+        Mound {
+            shape: self.shape,
+            height: self.height,
+            half_width: self.half_width,
+            centre: self.centre,
+        }
+    }
+
+    /// The deposit as the model's initial-state parameter: the `profile` file read and parsed
+    /// if given, else the analytic mound. Errors name `deposit.profile`.
+    pub fn initial(&self) -> Result<InitialDeposit, String> {
+        let Some(path) = &self.profile else {
+            return Ok(InitialDeposit::Mound(self.mound()));
+        };
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| format!("deposit.profile = {:?}: cannot read: {e}", path))?;
+        Profile::parse(&text)
+            .map(InitialDeposit::Profile)
+            .map_err(|e| format!("deposit.profile = {:?}: {e}", path))
+    }
+}
+
+/// The on-disk form of `[domain]`: records which of `cells` / `dx` were
+/// given, so that a scene giving only `cells` is not contradicted by the
+/// default `dx`.
+#[derive(Deserialize, Default)]
+#[serde(deny_unknown_fields, default)]
+struct DomainToml {
+    half_width: Option<Num>,
+    cells: Option<usize>,
+    dx: Option<Num>,
+    symmetric: Option<bool>,
+    mirror: Option<bool>,
+}
+
+impl From<DomainToml> for Domain {
+    fn from(raw: DomainToml) -> Self {
+        let default = Domain::default();
+        let dx = match (raw.cells, raw.dx) {
+            (_, Some(dx)) => Some(dx.0),
+            (Some(_), None) => None,
+            (None, None) => default.dx,
+        };
+        Domain {
+            half_width: raw.half_width.map_or(default.half_width, |n| n.0),
+            cells: raw.cells,
+            dx,
+            symmetric: raw.symmetric.unwrap_or(default.symmetric),
+            mirror: raw.mirror.unwrap_or(default.mirror),
+        }
+    }
+}
+
+/// A float that also accepts TOML integers.
+#[derive(Debug, Clone, Copy)]
+struct Num(f64);
+
+impl<'de> Deserialize<'de> for Num {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct NumVisitor;
+        impl serde::de::Visitor<'_> for NumVisitor {
+            type Value = Num;
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str("a number")
+            }
+            fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<Num, E> {
+                Ok(Num(v))
+            }
+            fn visit_f32<E: serde::de::Error>(self, v: f32) -> Result<Num, E> {
+                Ok(Num(f64::from(v)))
+            }
+            fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<Num, E> {
+                Ok(Num(v as f64))
+            }
+            fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<Num, E> {
+                Ok(Num(v as f64))
+            }
+        }
+        deserializer.deserialize_any(NumVisitor)
+    }
+}
+
+fn de_f64<'de, D: Deserializer<'de>>(deserializer: D) -> Result<f64, D::Error> {
+    Num::deserialize(deserializer).map(|n| n.0)
+}
+
+fn de_f64_vec<'de, D: Deserializer<'de>>(deserializer: D) -> Result<Vec<f64>, D::Error> {
+    Vec::<Num>::deserialize(deserializer).map(|v| v.into_iter().map(|n| n.0).collect())
+}
+
+impl Scene {
+    /// Resolved number of grid cells: `domain.cells` if given, otherwise
+    /// `round(2 X / dx)` (with the default `dx` if neither is set).
+    pub fn cells(&self) -> usize {
+        match (self.domain.cells, self.domain.dx) {
+            (Some(n), _) => n,
+            (None, dx) => {
+                let dx = dx.or(Domain::default().dx).unwrap_or(f64::NAN);
+                // Saturating float-to-int cast: never panics.
+                (2.0 * self.domain.half_width / dx).round() as usize
+            }
+        }
+    }
+
+    /// Resolved grid spacing `2 X / N`.
+    pub fn dx(&self) -> f64 {
+        2.0 * self.domain.half_width / self.cells() as f64
+    }
+
+    /// The times at which the state is saved: the union of `output.times`,
+    /// the log-spaced series `t_min 10^(k / per_decade)` up to `t_end`
+    /// (none if `per_decade = 0`) and `t_end` itself, restricted to
+    /// (0, t_end], sorted, with times closer than a relative 1e-9 merged
+    /// (preferring `t_end`, then the explicit times, to series values).
+    pub fn output_times(&self) -> Vec<f64> {
+        let t_end = self.t_end;
+        // (time, priority): higher priority wins when times merge.
+        let mut all: Vec<(f64, u8)> = Vec::new();
+        if t_end.is_finite() && t_end > 0.0 {
+            all.push((t_end, 2));
+        }
+        all.extend(self.output.times.iter().map(|&t| (t, 1)));
+        let o = &self.output;
+        if o.per_decade > 0 && o.t_min.is_finite() && o.t_min > 0.0 {
+            let limit = t_end * (1.0 + REL_TOL);
+            for k in 0..=MAX_LOG_OUTPUT_TIMES {
+                let t = o.t_min * 10f64.powf(k as f64 / o.per_decade as f64);
+                // Also stops on NaN.
+                if !(t <= limit) {
+                    break;
+                }
+                all.push((t, 0));
+            }
+        }
+        all.retain(|&(t, _)| t.is_finite() && t > 0.0 && t <= t_end * (1.0 + REL_TOL));
+        all.sort_by(|a, b| a.0.total_cmp(&b.0));
+
+        let mut merged: Vec<(f64, u8)> = Vec::with_capacity(all.len());
+        for (t, p) in all {
+            match merged.last_mut() {
+                Some(last) if t - last.0 <= REL_TOL * t.abs().max(last.0.abs()) => {
+                    if p > last.1 {
+                        *last = (t, p);
+                    }
+                }
+                _ => merged.push((t, p)),
+            }
+        }
+        merged
+            .into_iter()
+            .map(|(t, _)| t)
+            .filter(|&t| t <= t_end)
+            .collect()
+    }
+
+    /// The output file: `output.file`, or `<name>.h5`.
+    pub fn output_file(&self) -> PathBuf {
+        match &self.output.file {
+            Some(f) => f.clone(),
+            None => PathBuf::from(format!("{}.h5", self.name)),
+        }
+    }
+}
