@@ -7,7 +7,7 @@ use levee::model::grid::Grid;
 use levee::model::physics::flux::FluxParams;
 use levee::model::physics::rheology::YieldFunction;
 use levee::model::TwoLayerModel;
-use levee::validation::suite::{jacobian_dd_error, jacobian_fd_error};
+use levee::validation::jacobian::{jacobian_dd_error, jacobian_fd_error};
 use levee_solvers::OdeSystem;
 use rand::{Rng, SeedableRng};
 
@@ -46,7 +46,7 @@ fn inf_norm(v: impl Iterator<Item = f64>) -> f64 {
 }
 
 /// Worst relative column error against finite differences, and the number of columns at a
-/// switching point: the library's check (`levee::validation::suite::jacobian_fd_error`, also
+/// switching point: the library's check (`levee::validation::jacobian::jacobian_fd_error`, also
 /// reported by `levee validate`): per entry the best over a ladder of steps of
 /// Richardson-extrapolated central differences, or one-sided ones at switching points.
 /// Also asserts agreement to 1e-9 with double-double central differences.

@@ -279,7 +279,7 @@ impl Scene {
     /// `bed.thickness = 1`) by the values derived from `[physical]`, if present and valid.
     pub fn apply_physical(&mut self) {
         let Some(p) = &self.physical else { return };
-        if p.check().is_err() {
+        if p.check().is_err() || keys::check_ranges(self, Some("physical")).is_err() {
             return; // reported by validate()
         }
         let d = p.derive();

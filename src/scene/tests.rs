@@ -420,5 +420,9 @@ fn table_ranges_cover_optional_sections() {
     bad.push("physical.contact_angle=200");
     rejects(&bad, "physical.contact_angle");
     rejects(&physical[1..], "physical.delta_rho");
+    // an out-of-range value is reported as itself, not as the alpha derived from it
+    let mut bad = physical.to_vec();
+    bad.push("physical.eta=-1");
+    rejects(&bad, "physical.eta");
     assert!(with(&physical).is_ok());
 }

@@ -21,7 +21,7 @@ pub const MAX_LOG_OUTPUT_TIMES: usize = 1_000_000;
 /// `2 X / cells`.
 pub(super) const REL_TOL: f64 = 1e-9;
 
-/// A complete run description. See the module documentation for the format.
+/// A complete run description. Keys, defaults and ranges: [`super::keys::KEYS`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Scene {
@@ -30,24 +30,24 @@ pub struct Scene {
     /// Final (dimensionless) time of the simulation.
     #[serde(deserialize_with = "de_f64")]
     pub t_end: f64,
-    /// `[physics]`:
+    /// `[physics]`: the two dimensionless parameters.
     pub physics: Physics,
-    /// `[bed]`:
+    /// `[bed]`: the granular bed.
     pub bed: Bed,
-    /// `[deposit]`:
+    /// `[deposit]`: the initial viscous deposit.
     pub deposit: Deposit,
-    /// `[domain]`:
+    /// `[domain]`: the domain and its grid.
     pub domain: Domain,
-    /// `[regularisation]`:
+    /// `[regularisation]`: the regularisations of Appendix A.
     pub regularisation: Regularisation,
-    /// `[solver]`:
+    /// `[solver]`: time integration.
     pub solver: SolverSettings,
-    /// `[output]`:
+    /// `[output]`: what is written, and when.
     pub output: Output,
-    /// `[physical]`:
+    /// `[physical]`: optional SI parameters (dimensional mode, [`crate::scene::dimensional`]).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub physical: Option<crate::scene::dimensional::Physical>,
-    /// `[sweep]`:
+    /// `[sweep]`: optional sweep for `levee sweep` ([`crate::scene::sweep`]).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub sweep: Option<crate::scene::sweep::Sweep>,
 }
@@ -56,10 +56,10 @@ pub struct Scene {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Physics {
-    /// Yield gradient `mu_s`:
+    /// Yield gradient `mu_s` (eqs. 2.4, 2.7).
     #[serde(deserialize_with = "de_f64")]
     pub mu_s: f64,
-    /// Viscosity ratio `alpha = b sqrt(m L Δρ g) / η` (eq.
+    /// Viscosity ratio `alpha = b sqrt(m L Δρ g) / η` (eq. 2.13).
     #[serde(deserialize_with = "de_f64")]
     pub alpha: f64,
 }
@@ -77,18 +77,18 @@ pub struct Bed {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Deposit {
-    /// Analytic shape:
+    /// Analytic shape (ignored when `profile` is given).
     pub shape: Shape,
     /// Maximum thickness of the deposit.
     #[serde(deserialize_with = "de_f64")]
     pub height: f64,
-    /// Half-width of the deposit:
+    /// Half-width of the deposit.
     #[serde(deserialize_with = "de_f64")]
     pub half_width: f64,
     /// Position of the centre of the deposit.
     #[serde(deserialize_with = "de_f64")]
     pub centre: f64,
-    /// Optional CSV file giving the initial deposit thickness as a function of `x`; when given it overrides `shape`, `height`, `half_width` and `centre`.
+    /// Optional CSV file of the deposit thickness against `x`; overrides the analytic shape.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub profile: Option<PathBuf>,
 }
@@ -103,7 +103,7 @@ pub struct Deposit {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(from = "DomainToml")]
 pub struct Domain {
-    /// Half-width `X` of the domain `[-X, X]`; zero-gradient boundary conditions are applied at both ends.
+    /// Half-width `X` of the domain `[-X, X]` (zero-gradient ends).
     pub half_width: f64,
     /// Number of grid cells `N`.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -111,9 +111,9 @@ pub struct Domain {
     /// Grid spacing.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub dx: Option<f64>,
-    /// Whether the grid must be symmetric about `x = 0` while avoiding it (no grid point at `x = 0`; paper, Appendix A).
+    /// Grid symmetric about `x = 0` with no point at `x = 0` (Appendix A).
     pub symmetric: bool,
-    /// Solve only `x > 0` with a mirror (zero-flux) condition at `x = 0`, for deposits symmetric about 0:
+    /// Solve only `x > 0` with a mirror (zero-flux) condition at `x = 0`.
     pub mirror: bool,
 }
 
@@ -121,10 +121,10 @@ pub struct Domain {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Regularisation {
-    /// Thickness of the thin viscous precursor film coating the whole bed in addition to the deposit, so that gradients stay finite at the edge of the deposit.
+    /// Thickness of the precursor film coating the whole bed.
     #[serde(deserialize_with = "de_f64")]
     pub film: f64,
-    /// Constant under the square root of the smoothed yield function (A1), `max(0, s) ≈ (s + sqrt(s^2 + delta)) / 2`.
+    /// Constant under the square root of the smoothed yield function (A1).
     #[serde(deserialize_with = "de_f64")]
     pub delta: f64,
 }
@@ -133,10 +133,10 @@ pub struct Regularisation {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "lowercase")]
 pub enum Method {
-    /// `"bdf"`:
+    /// `"bdf"`: adaptive implicit BDF with error control by `rtol`/`atol`.
     #[default]
     Bdf,
-    /// `"rk4"`:
+    /// `"rk4"`: classical RK4 with fixed step `dt = rk4_factor dx^2 / alpha`.
     Rk4,
 }
 
@@ -144,7 +144,7 @@ pub enum Method {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SolverSettings {
-    /// Integration method:
+    /// Integration method.
     pub method: Method,
     /// Relative error tolerance (BDF).
     #[serde(deserialize_with = "de_f64")]
@@ -152,7 +152,7 @@ pub struct SolverSettings {
     /// Absolute error tolerance (BDF).
     #[serde(deserialize_with = "de_f64")]
     pub atol: f64,
-    /// RK4 step factor:
+    /// RK4 step factor: `dt = rk4_factor dx^2 / alpha`.
     #[serde(deserialize_with = "de_f64")]
     pub rk4_factor: f64,
     /// Maximum number of time steps before the run is abandoned.
@@ -173,16 +173,16 @@ pub struct Output {
     /// Explicit output times.
     #[serde(deserialize_with = "de_f64_vec")]
     pub times: Vec<f64>,
-    /// Number of log-spaced output times per decade, starting at `t_min`; `0` disables the series.
+    /// Log-spaced output times per decade from `t_min` (`0`: none).
     pub per_decade: usize,
     /// First time of the log-spaced series.
     #[serde(deserialize_with = "de_f64")]
     pub t_min: f64,
-    /// Whether to also record the trajectory of scalar diagnostics at every solver step (not only at the output times).
+    /// Also record the scalar diagnostics at every solver step.
     pub trajectory: bool,
-    /// Write a checkpoint of the full solver state (state, time, step size and statistics:
+    /// Checkpoint at least every this many accepted steps (`0`: only by time).
     pub checkpoint_steps: usize,
-    /// ...
+    /// ... and at least every this many seconds of wall time.
     #[serde(deserialize_with = "de_f64")]
     pub checkpoint_seconds: f64,
 }

@@ -1,6 +1,7 @@
 //! What the validation cases share: the default scene with overrides, solving a setup with
 //! wall-time accounting, and grid-comparison helpers (L1 distances, restriction, orders).
 
+use super::cases::Case;
 use crate::model::TwoLayerModel;
 use crate::run::Setup;
 use crate::scene::{Scene, DEFAULT_SCENE_TOML};
@@ -154,4 +155,20 @@ pub fn log_times(lo: f64, hi: f64, per_decade: usize) -> Vec<f64> {
         .collect();
     v.push(hi);
     v
+}
+
+/// A case's scene: the default scene with the case's and `extra` overrides.
+pub fn scene_for(case: &Case, extra: &[String]) -> Result<Scene, String> {
+    let mut set = case.set.clone();
+    set.extend_from_slice(extra);
+    scene_with(&set)
+}
+
+/// `Ok` if the solve reached its end time.
+pub fn completed(name: &str, s: &Solved) -> Result<(), String> {
+    if s.outcome.status.is_completed() {
+        Ok(())
+    } else {
+        Err(format!("{name}: {}", s.outcome.status))
+    }
 }

@@ -12,6 +12,7 @@ pub mod converge;
 pub mod double_double;
 pub mod extreme;
 pub mod huppert;
+pub mod jacobian;
 pub mod plots;
 pub mod report;
 pub mod saved;

@@ -1,14 +1,15 @@
 //! Cases 2–8 and the suite runner.
 
 use super::cases::{Case, Mode};
-use super::common::{l1_distance, restrict, scene_with, solve, Solved};
+use super::common::{completed, l1_distance, restrict, scene_for, solve, Solved};
 use super::huppert;
+use super::jacobian::jacobian;
 use super::plots::Plot;
 use super::report::{CaseResult, Table, Val};
 use crate::model::TwoLayerModel;
 use crate::run::{integrator, Setup};
 use crate::scene::Scene;
-use levee_solvers::{Integrator, OdeSystem, Rk4};
+use levee_solvers::{Integrator, Rk4};
 
 /// The suite's runs in report order, by case name (`conservation` also reports `symmetry`).
 pub const SUITE: [&str; 7] = [
@@ -65,20 +66,6 @@ pub fn run_suite(mode: Mode, log: &mut dyn FnMut(&str)) -> Result<Vec<CaseResult
         out.extend(run_case_logged(name, mode, log)?.0);
     }
     Ok(out)
-}
-
-fn scene_for(case: &Case, extra: &[String]) -> Result<Scene, String> {
-    let mut set = case.set.clone();
-    set.extend_from_slice(extra);
-    scene_with(&set)
-}
-
-fn completed(name: &str, s: &Solved) -> Result<(), String> {
-    if s.outcome.status.is_completed() {
-        Ok(())
-    } else {
-        Err(format!("{name}: {}", s.outcome.status))
-    }
 }
 
 /// State with the film removed from the liquid (for comparisons across films).
@@ -300,210 +287,6 @@ fn conservation_and_symmetry(case: &Case, sym: &Case) -> Result<Vec<CaseResult>,
     s.metric("max_error_estimate", error);
     s.metric("asymmetry_over_error", asym / error.max(f64::MIN_POSITIVE));
     Ok(vec![res, s])
-}
-
-/// A small deterministic perturbation to break exact ties (minmod switching points).
-fn untie(y: &mut [f64]) {
-    let mut state: u64 = 0x9e37_79b9_7f4a_7c15;
-    for v in y.iter_mut() {
-        state = state
-            .wrapping_mul(6_364_136_223_846_793_005)
-            .wrapping_add(1_442_695_040_888_963_407);
-        let r = (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0;
-        *v *= 1.0 + 1e-7 * r;
-    }
-}
-
-/// Worst relative column error (max over rows of |J − J_FD| / max |J_col|) of the analytic
-/// Jacobian against central differences of the right-hand side evaluated in double-double
-/// arithmetic ([`super::double_double`]), step `1e-12 max(|y_j|, 1e-5)`.
-pub fn jacobian_dd_error(m: &TwoLayerModel, y: &[f64]) -> f64 {
-    use super::double_double::DoubleDouble as Dd;
-    let n = m.len();
-    let p = m.jacobian_pattern();
-    let mut vals = vec![0.0; p.nnz()];
-    m.jacobian_inplace(y, &mut vals);
-    let base: Vec<Dd> = y.iter().map(|&v| Dd::from(v)).collect();
-    let (mut fp, mut fm) = (base.clone(), base.clone());
-    let mut yy = base.clone();
-    let mut worst: f64 = 0.0;
-    for col in 0..n {
-        let mut ja = vec![0.0; n];
-        for k in p.col_ptr[col]..p.col_ptr[col + 1] {
-            ja[p.row_idx[k]] = vals[k];
-        }
-        let scale = ja.iter().fold(0.0f64, |a, b| a.max(b.abs()));
-        if scale == 0.0 {
-            continue;
-        }
-        let h = 1e-12 * y[col].abs().max(1e-5);
-        yy[col] = base[col] + Dd::from(h);
-        m.rhs_generic(&yy, &mut fp);
-        yy[col] = base[col] - Dd::from(h);
-        m.rhs_generic(&yy, &mut fm);
-        yy[col] = base[col];
-        for r in 0..n {
-            let fd = (fp[r] - fm[r]).to_f64() / (2.0 * h);
-            worst = worst.max((ja[r] - fd).abs() / scale);
-        }
-    }
-    worst
-}
-
-/// Worst relative column error of the analytic Jacobian against Richardson-extrapolated
-/// central differences (per entry, best over a ladder of steps; where that misses, the best of
-/// central and both one-sided differences, since an entry at a switching point of the limiter
-/// matches one side), and the number of columns that needed the one-sided differences. The
-/// approach of `tests/jacobian_fd.rs`, per entry rather than per column.
-pub fn jacobian_fd_error(m: &dyn OdeSystem, y: &[f64]) -> (f64, usize) {
-    let n = m.len();
-    let p = m.jacobian_pattern();
-    let mut vals = vec![0.0; p.nnz()];
-    m.jacobian_inplace(y, &mut vals);
-    let eval = |yy: &[f64]| {
-        let mut f = vec![0.0; n];
-        m.rhs_inplace(yy, &mut f);
-        f
-    };
-    let f0 = eval(y);
-    let shifted = |col: usize, h: f64| {
-        let mut yy = y.to_vec();
-        yy[col] += h;
-        eval(&yy)
-    };
-    let mut worst: f64 = 0.0;
-    let mut kinked = 0;
-    for col in 0..n {
-        let mut ja = vec![0.0; n];
-        for k in p.col_ptr[col]..p.col_ptr[col + 1] {
-            ja[p.row_idx[k]] = vals[k];
-        }
-        let scale = ja.iter().fold(0.0f64, |a, b| a.max(b.abs()));
-        if scale == 0.0 {
-            continue;
-        }
-        let steps: Vec<f64> = (2..12)
-            .map(|k| 10f64.powi(-k) * y[col].abs().max(1e-8))
-            .collect();
-        let central = |h: f64| -> Vec<f64> {
-            let (fp, fm) = (shifted(col, h), shifted(col, -h));
-            fp.iter()
-                .zip(&fm)
-                .map(|(a, b)| (a - b) / (2.0 * h))
-                .collect()
-        };
-        let one = |h: f64| -> Vec<f64> {
-            shifted(col, h)
-                .iter()
-                .zip(&f0)
-                .map(|(a, b)| (a - b) / h)
-                .collect()
-        };
-        let rich = |a: Vec<f64>, b: Vec<f64>, q: f64| -> Vec<f64> {
-            a.iter()
-                .zip(b)
-                .map(|(a, b)| (q * b - a) / (q - 1.0))
-                .collect()
-        };
-        // per row, the best agreement over the ladder: central first, then either one-sided
-        // difference (a row at a switching point matches one side)
-        let mut best_c = vec![f64::INFINITY; n];
-        for &h in &steps {
-            let fd = rich(central(h), central(h / 2.0), 4.0);
-            for r in 0..n {
-                best_c[r] = best_c[r].min((ja[r] - fd[r]).abs() / scale);
-            }
-        }
-        let c = best_c.iter().fold(0.0f64, |a, &b| a.max(b));
-        let mut e = c;
-        if c > 1e-6 {
-            let mut best = best_c.clone();
-            for sg in [1.0, -1.0] {
-                for &h in &steps {
-                    let fd = rich(one(sg * h), one(sg * h / 2.0), 2.0);
-                    for r in 0..n {
-                        best[r] = best[r].min((ja[r] - fd[r]).abs() / scale);
-                    }
-                }
-            }
-            let side = best.iter().fold(0.0f64, |a, &b| a.max(b));
-            if side <= 1e-6 {
-                kinked += 1;
-            }
-            e = side;
-        }
-        worst = worst.max(e);
-    }
-    (worst, kinked)
-}
-
-/// Case 5: the analytic Jacobian against finite differences at states along a coarse run,
-/// for each yield smoothing `deltas` (the FD resolution of the yield transition, of width
-/// √δ in slope, limits the agreement at small δ).
-fn jacobian(case: &Case) -> Result<CaseResult, String> {
-    let times = case.f64s("times")?;
-    let deltas = case.f64s("deltas")?;
-    let mut res = CaseResult::new(case);
-    let mut table = Table::new(
-        "jacobian",
-        &[
-            "delta",
-            "t",
-            "unknowns",
-            "worst_rel_error",
-            "one_sided_columns",
-            "worst_rel_error_double_double",
-        ],
-    );
-    for &delta in &deltas {
-        let scene = scene_for(case, &[format!("regularisation.delta={delta}")])?;
-        let integ = integrator(&scene, scene.dx());
-        let (setup, solved) = solve(&scene, integ.as_ref(), &times, 600.0)?;
-        completed("jacobian", &solved)?;
-        let mut worst: f64 = 0.0;
-        let mut worst_dd: f64 = 0.0;
-        let mut states = vec![(0.0, setup.y0())];
-        states.extend(
-            solved
-                .times
-                .iter()
-                .copied()
-                .zip(solved.states.iter().cloned()),
-        );
-        for (t, mut y) in states {
-            untie(&mut y);
-            let (e, k) = jacobian_fd_error(&setup.model, &y);
-            let e_dd = jacobian_dd_error(&setup.model, &y);
-            worst = worst.max(e);
-            worst_dd = worst_dd.max(e_dd);
-            table.row(vec![
-                Val::F(delta),
-                Val::F(t),
-                Val::I(y.len() as u64),
-                Val::F(e),
-                Val::I(k as u64),
-                Val::F(e_dd),
-            ]);
-        }
-        res.metric(&format!("worst_rel_error_delta{delta:e}"), worst);
-        res.metric(&format!("worst_rel_error_dd_delta{delta:e}"), worst_dd);
-    }
-    res.note(&format!(
-        "Default scene with `{}`; states at t = 0 and along a BDF run, perturbed by a relative \
-         1e-7 to leave exact minmod ties. Per column: max over rows of |J_analytic − J_FD| / \
-         max |J_analytic|, J_FD = per entry the best over h = 10^-k max(|y|, 1e-8), k = 2…11, of \
-         Richardson-extrapolated central differences, or of one-sided ones where central ones \
-         miss (switching points). The f64 disagreement grows as δ shrinks: the yield transition \
-         has curvature ∝ δ^(-1/2) and no f64 step resolves it. The last column settles it: \
-         central differences of the right-hand side evaluated in double-double arithmetic \
-         (~32 digits, step 1e-12 max(|y|, 1e-5), truncation ~1e-12, round-off ~1e-20) agree \
-         with the analytic Jacobian to the level shown, so the f64 figures measure the finite \
-         differences, not the Jacobian. `tests/jacobian_fd.rs` asserts both on synthetic states \
-         (1e-6 in f64, 1e-9 in double-double, including δ = 1e-12).",
-        case.set.join(" ")
-    ));
-    res.tables.push(table);
-    Ok(res)
 }
 
 /// Case 6: BDF against fixed-step RK4 on one grid.
