@@ -27,7 +27,8 @@ pub enum RunError {
 ///
 /// With `domain.mirror` the model is solved on `x > 0` only (`model.grid`), while `grid`,
 /// `initial`, files and diagnostics always cover the whole domain: states handed to observers
-/// by [`run_scene`] and [`solve_in_memory`] are whole-domain ([`Setup::expand`]).
+/// by [`run_scene`](super::solve::run_scene) and
+/// [`solve_in_memory`](super::solve::solve_in_memory) are whole-domain ([`Setup::expand`]).
 pub struct Setup {
     /// The semi-discrete system actually integrated.
     pub model: TwoLayerModel,
