@@ -62,10 +62,14 @@ enum Command {
         quiet: bool,
     },
     /// Continue an interrupted, killed or failed run from its checkpoint to its end time,
-    /// appending to the same file.
+    /// or extend any run (a complete one too) to a later end time, appending to the same file.
     Resume {
         /// HDF5 file written by `levee run`.
         file: PathBuf,
+        /// New end time (later than the time the run reached), e.g. `--t-end 1e6`; the
+        /// file's scene then records it.
+        #[arg(long = "t-end", value_name = "T")]
+        t_end: Option<f64>,
         /// No progress bar.
         #[arg(short, long)]
         quiet: bool,
@@ -73,7 +77,8 @@ enum Command {
     /// Print the default scene as TOML, to copy and edit.
     Scene,
     /// Plot a run file (profiles like fig 2 + time series of x_c, L, max h_l), or a sweep's
-    /// summary.csv (trapped fraction against mu_s, like fig 8a), as PNG.
+    /// summary.csv (trapped fraction against mu_s, like fig 8a), as PNG; or with --animate a
+    /// run's profiles over every saved time as an animated GIF.
     Plot {
         /// HDF5 file written by `levee run`, or a sweep's summary.csv.
         file: PathBuf,
@@ -83,6 +88,12 @@ enum Command {
         /// Output PNG (default: FILE with extension .png).
         #[arg(short, long)]
         output: Option<PathBuf>,
+        /// Instead of the PNG, write an animated GIF of the profiles over every saved time.
+        #[arg(long, value_name = "OUT.gif", conflicts_with_all = ["times", "output"])]
+        animate: Option<PathBuf>,
+        /// No progress bar (with --animate).
+        #[arg(short, long)]
+        quiet: bool,
     },
     /// Run every figure scene of the paper (data/scenes/paper/) and make its PNGs.
     Figures {
@@ -328,7 +339,9 @@ fn main() -> ExitCode {
             file,
             times,
             output,
-        } => levee::commands::plot::cli(&file, &times, output),
+            animate,
+            quiet,
+        } => levee::commands::plot::cli(&file, &times, output, animate, quiet),
         Command::Figures {
             out,
             only,
@@ -408,7 +421,7 @@ fn main() -> ExitCode {
             };
             report_run("run", run_scene(&scene, &opts))
         }
-        Command::Resume { file, quiet } => {
+        Command::Resume { file, t_end, quiet } => {
             let interrupt = Arc::new(AtomicBool::new(false));
             let flag = interrupt.clone();
             let _ = ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed));
@@ -418,7 +431,7 @@ fn main() -> ExitCode {
                 progress: !quiet,
                 interrupt: Some(interrupt),
             };
-            report_run("resume", levee::run::resume(&file, &opts))
+            report_run("resume", levee::run::resume(&file, &opts, t_end))
         }
     }
 }

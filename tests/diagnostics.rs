@@ -187,6 +187,28 @@ fn run_file_has_diagnostics_warnings_and_plots() {
         bytes.len()
     );
 
+    // Issue 11: the animation has one frame per output row, each showing the liquid.
+    let gif_path = temp("run.gif");
+    let rows = RunFile::open(&path).unwrap().times.len();
+    let frames = levee::commands::animate::animate_run(&path, &gif_path, true).unwrap();
+    assert_eq!(frames, rows);
+    let mut opts_gif = gif::DecodeOptions::new();
+    opts_gif.set_color_output(gif::ColorOutput::RGBA);
+    let mut decoder = opts_gif
+        .read_info(std::fs::File::open(&gif_path).unwrap())
+        .unwrap();
+    let mut decoded = 0;
+    while let Some(frame) = decoder.read_next_frame().unwrap() {
+        let blue = frame
+            .buffer
+            .chunks(4)
+            .any(|p| (p[0] as i32 - 70).abs() < 25 && (p[1] as i32 - 120).abs() < 25 && p[2] > 170);
+        assert!(blue, "frame {decoded} shows no liquid");
+        decoded += 1;
+    }
+    assert_eq!(decoded, rows);
+    let _ = std::fs::remove_file(&gif_path);
+
     // a domain too small for the deposit: warning in the summary and the file
     let mut small = scene.clone();
     small.domain.half_width = 1.2;

@@ -174,3 +174,100 @@ fn killed_run_resumes_to_the_uninterrupted_result() {
     let _ = std::fs::remove_file(&path);
     let _ = std::fs::remove_file(&reference);
 }
+
+/// Issue 11: a complete run to t = 1 extended with `levee resume FILE --t-end 2` equals one
+/// run to t = 2, within that run's own error, with the same output times, and the file's
+/// scene records the new end time.
+#[test]
+fn extended_run_matches_the_single_longer_run() {
+    let run = |tag: &str, extra: &[&str]| -> PathBuf {
+        let path = temp(tag);
+        let _ = std::fs::remove_file(&path);
+        let out = Command::new(env!("CARGO_BIN_EXE_levee"))
+            .args(["run", "--quiet", "--set", "domain.dx=0.1"])
+            .args(extra.iter().flat_map(|s| ["--set", s]))
+            .arg("-o")
+            .arg(&path)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(out.status.success(), "{tag}: {err}");
+        path
+    };
+    let short = run("extend-short", &["t_end=1"]);
+    let long = run("extend-long", &["t_end=2"]);
+    let tight = run(
+        "extend-tight",
+        &["t_end=2", "solver.rtol=1e-8", "solver.atol=1e-10"],
+    );
+    let resume = |extra: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_levee"))
+            .args(["resume", "--quiet"])
+            .arg(&short)
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    // Not after the time reached: bad input naming the flag and both times.
+    let out = resume(&["--t-end", "0.5"]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("--t-end = 0.5") && err.contains("t = 1"),
+        "{err}"
+    );
+
+    let out = resume(&["--t-end", "2"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let extended = RunFile::open(&short).unwrap();
+    let single = RunFile::open(&long).unwrap();
+    let tight_run = RunFile::open(&tight).unwrap();
+    assert_eq!(extended.status, "complete");
+    assert_eq!(extended.times, single.times);
+    assert_eq!(extended.final_t, Some(2.0));
+    let scene = levee::scene::Scene::from_toml_str(&extended.scene_toml, &[]).unwrap();
+    assert_eq!(scene.t_end, 2.0);
+    for (name, values) in &extended.diagnostics {
+        assert_eq!(values.len(), single.times.len(), "{name}");
+    }
+    let diff = |a: &RunFile, b: &RunFile| {
+        max_abs_diff(a.final_h_u.as_ref().unwrap(), b.final_h_u.as_ref().unwrap()).max(
+            max_abs_diff(a.final_h_l.as_ref().unwrap(), b.final_h_l.as_ref().unwrap()),
+        )
+    };
+    let d_extend = diff(&extended, &single);
+    let d_global = diff(&tight_run, &single);
+    eprintln!(
+        "extended 1 -> 2: max |extended - single| = {d_extend:.3e}; the single run's own error \
+         (vs rtol 1e-8) is {d_global:.3e}"
+    );
+    assert!(
+        d_extend <= 3.0 * d_global + 1e-7,
+        "extended run differs by {d_extend:e}, the run's own error is {d_global:e}"
+    );
+    // Stages are detected over the whole run, not only the extension.
+    let stages = |r: &RunFile| -> Vec<(String, String)> {
+        r.solver
+            .iter()
+            .filter(|(n, _)| n.starts_with("stage_"))
+            .cloned()
+            .collect()
+    };
+    assert!(
+        stages(&single).iter().any(|(_, v)| v != "NaN"),
+        "{:?}",
+        stages(&single)
+    );
+    assert_eq!(stages(&extended), stages(&single));
+    // The last trajectory row is the final state.
+    let (t, h_u, _) = RunFile::trajectory_row(&short, extended.times.len() - 1).unwrap();
+    assert_eq!(t, 2.0);
+    assert_eq!(Some(&h_u), extended.final_h_u.as_ref());
+    for p in [&short, &long, &tight] {
+        let _ = std::fs::remove_file(p);
+    }
+}

@@ -10,7 +10,7 @@
 //! Text is drawn with the DejaVu Sans font embedded in the binary (`data/fonts/`), so no
 //! system font or library is needed. Time axes show `log10 t`.
 
-use crate::analysis::diagnostics::{yielded_faces, DiagnosticParams};
+use super::run_view::{top_of, RunView};
 use crate::analysis::stages;
 use crate::model::grid::Grid;
 use crate::output::RunFile;
@@ -23,16 +23,16 @@ use std::path::Path;
 /// Snapshot times used when none are given: those of the paper's fig 2.
 pub const DEFAULT_TIMES: [f64; 5] = [0.0, 0.1, 50.0, 1000.0, 100000.0];
 
-const SAND: RGBColor = RGBColor(214, 180, 120);
-const LIQUID: RGBColor = RGBColor(70, 120, 200);
-const YIELD: RGBColor = RGBColor(40, 170, 60);
+pub(super) const SAND: RGBColor = RGBColor(214, 180, 120);
+pub(super) const LIQUID: RGBColor = RGBColor(70, 120, 200);
+pub(super) const YIELD: RGBColor = RGBColor(40, 170, 60);
 
-fn err<E: std::fmt::Display>(e: E) -> String {
+pub(super) fn err<E: std::fmt::Display>(e: E) -> String {
     e.to_string()
 }
 
 /// A diagnostic's series from a run file.
-fn series<'a>(run: &'a RunFile, name: &str) -> Option<&'a [f64]> {
+pub(super) fn series<'a>(run: &'a RunFile, name: &str) -> Option<&'a [f64]> {
     run.diagnostics
         .iter()
         .find(|(n, _)| n == name)
@@ -70,16 +70,8 @@ fn padded((lo, hi): (f64, f64)) -> std::ops::Range<f64> {
 /// Plot a run file: profile snapshots at (the output times nearest to) `times` and the
 /// time series. Needs the trajectory (`output.trajectory = true`).
 pub fn plot_run(file: &Path, times: &[f64], out: &Path) -> Result<(), String> {
-    font()?;
-    let run = RunFile::open(file).map_err(err)?;
-    if !run.has_trajectory {
-        return Err(format!(
-            "{}: no trajectory stored (output.trajectory = false): nothing to plot",
-            file.display()
-        ));
-    }
-    let scene = Scene::from_toml_str(&run.scene_toml, &[])
-        .map_err(|e| format!("{}: stored scene: {e}", file.display()))?;
+    let view = RunView::open(file)?;
+    let run = &view.run;
     let t_last = run.times.last().copied().unwrap_or(0.0);
     let wanted: Vec<f64> = if times.is_empty() {
         DEFAULT_TIMES
@@ -96,30 +88,7 @@ pub fn plot_run(file: &Path, times: &[f64], out: &Path) -> Result<(), String> {
     for &i in &rows {
         snaps.push(RunFile::trajectory_row(file, i).map_err(err)?);
     }
-    let grid = Grid::new(scene.domain.half_width, run.x.len());
-    let volume = initial_volume(&run, &grid);
-    let params = DiagnosticParams {
-        centre: scene.deposit.centre,
-        film: scene.regularisation.film,
-        deposit_volume: volume,
-        mu_s: scene.physics.mu_s,
-        bed: scene.bed.thickness,
-    };
-
-    // x window: where anything happened, with a margin
-    let reach = ["liquid_extent", "x_c"]
-        .iter()
-        .filter_map(|n| series(&run, n))
-        .flat_map(|v| v.iter().copied())
-        .filter(|v| v.is_finite())
-        .fold(scene.deposit.half_width, f64::max);
-    let half = (reach * 1.15 + 0.3).min(scene.domain.half_width);
-    let (x0, x1) = (scene.deposit.centre - half, scene.deposit.centre + half);
-    let y_top = snaps
-        .iter()
-        .flat_map(|(_, hu, hl)| hu.iter().zip(hl).map(|(a, b)| a + b))
-        .fold(0.0, f64::max)
-        * 1.08;
+    let y_top = top_of(snaps.iter().map(|(_, hu, hl)| (&hu[..], &hl[..])));
 
     let (w, panel_h, series_h) = (1200u32, 210u32, 330u32);
     let height = panel_h * snaps.len() as u32 + series_h;
@@ -128,42 +97,13 @@ pub fn plot_run(file: &Path, times: &[f64], out: &Path) -> Result<(), String> {
     let (top, bottom) = root.split_vertically(panel_h * snaps.len() as u32);
     let panels = top.split_evenly((snaps.len().max(1), 1));
     for (k, ((t, hu, hl), area)) in snaps.iter().zip(&panels).enumerate() {
-        let caption = format!(
-            "{}  t = {}{}",
-            if k == 0 { scene.name.as_str() } else { "" },
-            fmt_t(*t),
-            scene
-                .physical
-                .as_ref()
-                .map(|p| format!(" ({} s)", fmt_t(t * p.derive().t_g)))
-                .unwrap_or_default()
-        );
-        let yielded = yielded_faces(&grid, hu, hl, &params);
-        draw_profile(area, &caption, &run.x, hu, hl, &yielded, (x0, x1), y_top)?;
+        view.draw_profile(area, &view.caption(*t, k == 0), (hu, hl), y_top)?;
     }
     let cols = bottom.split_evenly((1, 3));
-    let t_log: Vec<(usize, f64)> = run
-        .times
-        .iter()
-        .enumerate()
-        .filter(|(_, &t)| t > 0.0)
-        .map(|(i, &t)| (i, t.log10()))
-        .collect();
-    let pick = |name: &str| -> Vec<(f64, f64)> {
-        series(&run, name)
-            .map(|v| {
-                t_log
-                    .iter()
-                    .map(|&(i, lt)| (lt, v[i]))
-                    .filter(|p| p.1.is_finite())
-                    .collect()
-            })
-            .unwrap_or_default()
-    };
-    let x_f = series(&run, "x_f")
+    let x_f = series(run, "x_f")
         .and_then(|v| v.first().copied())
         .filter(|v| v.is_finite());
-    let st = series(&run, "max_h_l")
+    let st = series(run, "max_h_l")
         .map(|m| stages::detect(&run.times, m))
         .unwrap_or_default();
     let marks: Vec<f64> = [st.t_12, st.t_23, st.t_34]
@@ -175,7 +115,7 @@ pub fn plot_run(file: &Path, times: &[f64], out: &Path) -> Result<(), String> {
         &cols[0],
         "levee front x_c (x_f dashed)",
         "x_c",
-        &pick("x_c"),
+        &view.log_series("x_c"),
         x_f,
         &[],
     )?;
@@ -183,7 +123,7 @@ pub fn plot_run(file: &Path, times: &[f64], out: &Path) -> Result<(), String> {
         &cols[1],
         "yielded band length L",
         "L",
-        &pick("yielded_length"),
+        &view.log_series("yielded_length"),
         None,
         &[],
     )?;
@@ -191,7 +131,7 @@ pub fn plot_run(file: &Path, times: &[f64], out: &Path) -> Result<(), String> {
         &cols[2],
         "max h_l (stage transitions dotted)",
         "max h_l",
-        &pick("max_h_l"),
+        &view.log_series("max_h_l"),
         None,
         &marks,
     )?;
@@ -200,7 +140,7 @@ pub fn plot_run(file: &Path, times: &[f64], out: &Path) -> Result<(), String> {
 }
 
 /// Deposit volume of a run: `mass_u(0) - film * width` (the `x_f` diagnostic gives it too).
-fn initial_volume(run: &RunFile, grid: &Grid) -> f64 {
+pub(super) fn initial_volume(run: &RunFile, grid: &Grid) -> f64 {
     let scene = Scene::from_toml_str(&run.scene_toml, &[]).unwrap_or_default();
     let film_volume = scene.regularisation.film * grid.dx * grid.cells() as f64;
     series(run, "mass_u")
@@ -210,7 +150,7 @@ fn initial_volume(run: &RunFile, grid: &Grid) -> f64 {
         .unwrap_or(1.0)
 }
 
-fn fmt_t(t: f64) -> String {
+pub(super) fn fmt_t(t: f64) -> String {
     if t == 0.0 {
         "0".into()
     } else if (1e-2..1e5).contains(&t.abs()) {
@@ -220,75 +160,7 @@ fn fmt_t(t: f64) -> String {
     }
 }
 
-#[allow(clippy::too_many_arguments)]
-fn draw_profile(
-    area: &DrawingArea<BitMapBackend, Shift>,
-    caption: &str,
-    x: &[f64],
-    hu: &[f64],
-    hl: &[f64],
-    yielded: &[bool],
-    (x0, x1): (f64, f64),
-    y_top: f64,
-) -> Result<(), String> {
-    let mut chart = ChartBuilder::on(area)
-        .caption(caption, ("sans-serif", 16))
-        .margin(6)
-        .x_label_area_size(26)
-        .y_label_area_size(44)
-        .build_cartesian_2d(x0..x1, 0.0..y_top)
-        .map_err(err)?;
-    chart
-        .configure_mesh()
-        .disable_mesh()
-        .x_desc("x")
-        .y_desc("height")
-        .label_style(("sans-serif", 12))
-        .draw()
-        .map_err(err)?;
-    let idx: Vec<usize> = (0..x.len()).filter(|&j| x[j] >= x0 && x[j] <= x1).collect();
-    if idx.is_empty() {
-        return Ok(());
-    }
-    let base = |f: &dyn Fn(usize) -> f64, g: &dyn Fn(usize) -> f64| -> Vec<(f64, f64)> {
-        let mut pts: Vec<(f64, f64)> = idx.iter().map(|&j| (x[j], f(j))).collect();
-        pts.extend(idx.iter().rev().map(|&j| (x[j], g(j))));
-        pts
-    };
-    let grains = base(&|j| hl[j], &|_| 0.0);
-    let liquid = base(&|j| hl[j] + hu[j], &|j| hl[j]);
-    chart
-        .draw_series(std::iter::once(Polygon::new(grains, SAND.filled())))
-        .map_err(err)?;
-    chart
-        .draw_series(std::iter::once(Polygon::new(liquid, LIQUID.filled())))
-        .map_err(err)?;
-    // yielded band: faces j+1/2 between cells j and j+1
-    let dx = if x.len() > 1 { x[1] - x[0] } else { 1.0 };
-    let bands = yielded
-        .iter()
-        .enumerate()
-        .filter(|(j, &y)| y && x[*j] >= x0 && x[*j] <= x1);
-    chart
-        .draw_series(bands.map(|(j, _)| {
-            let xm = x[j] + 0.5 * dx;
-            let top = 0.5 * (hl[j] + hl[j + 1]);
-            Rectangle::new(
-                [(xm - 0.5 * dx, 0.0), (xm + 0.5 * dx, top)],
-                YIELD.mix(0.55).filled(),
-            )
-        }))
-        .map_err(err)?;
-    chart
-        .draw_series(LineSeries::new(
-            idx.iter().map(|&j| (x[j], hl[j] + hu[j])),
-            BLACK.stroke_width(1),
-        ))
-        .map_err(err)?;
-    Ok(())
-}
-
-fn draw_series(
+pub(crate) fn draw_series(
     area: &DrawingArea<BitMapBackend, Shift>,
     caption: &str,
     y_desc: &str,
@@ -467,18 +339,34 @@ pub fn plot_sweep(summary: &Path, out: &Path) -> Result<(), String> {
     Ok(())
 }
 
-/// `levee plot FILE [--times ...] [-o out.png]`: a run file or a sweep's summary CSV.
+/// `levee plot FILE [--times ...] [-o out.png] [--animate out.gif]`: a run file or a sweep's
+/// summary CSV; with `--animate`, the run's profiles over every saved time as a GIF instead.
 pub fn cli(
     file: &Path,
     times: &[f64],
     output: Option<std::path::PathBuf>,
+    animate: Option<std::path::PathBuf>,
+    quiet: bool,
 ) -> std::process::ExitCode {
-    let out = output.unwrap_or_else(|| file.with_extension("png"));
     let is_csv = file.extension().is_some_and(|e| e == "csv");
-    let r = if is_csv {
-        plot_sweep(file, &out)
-    } else {
-        plot_run(file, times, &out)
+    let (out, r) = match animate {
+        Some(_) if is_csv => (
+            file.to_path_buf(),
+            Err("--animate needs a run file (.h5), not a sweep summary".to_string()),
+        ),
+        Some(gif) => {
+            let r = super::animate::animate_run(file, &gif, quiet).map(|_| ());
+            (gif, r)
+        }
+        None => {
+            let out = output.unwrap_or_else(|| file.with_extension("png"));
+            let r = if is_csv {
+                plot_sweep(file, &out)
+            } else {
+                plot_run(file, times, &out)
+            };
+            (out, r)
+        }
     };
     match r {
         Ok(()) => {

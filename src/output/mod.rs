@@ -5,31 +5,41 @@
 //! row written so far. [`RunFile`] reads such a file back (for `levee inspect` and for
 //! tests) and [`inspect_report`] renders it for humans.
 //!
-//! File layout (readable with h5py or any HDF5 tool, no knowledge of levee needed):
+//! File layout (netCDF-4 compatible: readable with h5py or any HDF5 tool, and as named
+//! dimensions with coordinates by xarray, netCDF4-python or MATLAB's `ncread`):
 //!
-//! | path | shape | contents |
+//! | path | dims | contents |
 //! | --- | --- | --- |
-//! | `/` attributes | | `levee_version`, `created` (ISO 8601 UTC), `scene` (TOML), `status`, extra warnings |
-//! | `/grid/x` | N | cell centres; attribute `dx` |
-//! | `/diagnostics/t` | T | output times (always present) |
-//! | `/diagnostics/<name>` | T | one per diagnostic, in the order given at creation |
-//! | `/trajectory/t` | T | output times (only with trajectory output) |
-//! | `/trajectory/h_u`, `/trajectory/h_l` | T × N | thicknesses at every output time |
-//! | `/final/h_u`, `/final/h_l` | N | latest full state; attribute `t` |
+//! | `/` attributes | | `levee_version`, `created` (ISO 8601 UTC), `scene` (TOML), `status`, CF `Conventions`, `title`, `history` (one line per command that wrote the file), extra warnings |
+//! | `/grid/x` | (x) | cell centres; attribute `dx` |
+//! | `/diagnostics/t` | (t) | output times (always present) |
+//! | `/diagnostics/<name>` | (t) | one per diagnostic, in the order given at creation |
+//! | `/trajectory/t`, `/trajectory/x` | (t), (x) | output times, cell centres (only with trajectory output) |
+//! | `/trajectory/h_u`, `/trajectory/h_l` | (t, x) | thicknesses at every output time |
+//! | `/final/x`, `/final/h_u`, `/final/h_l` | (x) | latest full state; attribute `t` |
 //! | `/solver` attributes | | solver statistics and settings |
-//! | `/checkpoint/{0,1}/h_u`, `h_l` | N | full state for `levee resume`, two slots written in turn; slot attributes `t`, `h` (next step size) and the statistics so far; `/checkpoint` attribute `latest` names the last complete slot |
+//! | `/checkpoint/x`, `/checkpoint/{0,1}/h_u`, `h_l` | (x) | full state for `levee resume`, two slots written in turn; slot attributes `t`, `h` (next step size) and the statistics so far; `/checkpoint` attribute `latest` names the last complete slot |
 //!
-//! Every dataset carries string attributes `units` and `long_name`. All strings are
-//! variable-length UTF-8.
+//! `t` and `x` in each group are HDF5 dimension scales (coordinate variables, CF `axis`)
+//! attached to every array along them; see [`layout`]. Every dataset carries string
+//! attributes `units` and `long_name`. All strings are variable-length UTF-8.
 
 mod attrs;
+mod checkpoint_slots;
+mod dims;
 mod hdf5_writer;
 mod inspect;
+mod layout;
+mod report;
+mod trajectory;
+#[cfg(test)]
+pub(crate) mod writer_tests;
 
 use std::path::{Path, PathBuf};
 
 pub use hdf5_writer::{RunFileSpec, RunWriter};
-pub use inspect::{inspect_report, CheckpointRecord, RunFile};
+pub use inspect::{CheckpointRecord, RunFile};
+pub use report::inspect_report;
 
 /// One scalar diagnostic recorded at every output time, stored as `/diagnostics/<name>`.
 #[derive(Debug, Clone, PartialEq, Eq)]

@@ -8,7 +8,8 @@
 //! killed even with SIGKILL leaves every row so far plus a checkpoint at most N steps or M
 //! seconds old.
 //!
-//! [`super::solve::resume`] (`levee resume FILE.h5`) continues such a run to its end time: it reads the scene
+//! [`super::solve::resume`] (`levee resume FILE.h5`) continues such a run to its end time
+//! (with `--t-end T`, a complete run too, to the later end time T): it reads the scene
 //! stored in the file, restarts the integrator from the latest checkpoint (BDF restarts at
 //! order 1 with the checkpointed step size) and appends the remaining output times to the
 //! same file. Rows written after the checkpoint by the run that was killed are kept; the
@@ -36,6 +37,9 @@ pub struct ResumePoint {
     pub baseline: Statistics,
     /// Time of the last complete output row of the file.
     pub last_row_t: Option<f64>,
+    /// `(t, max_h_l)` of the rows already in the file, so that the stages are detected over
+    /// the whole run, not only the resumed part.
+    pub max_h_l: Vec<(f64, f64)>,
 }
 
 /// `a + b` for every counter and timer of [`Statistics`].
@@ -152,27 +156,50 @@ pub fn restrict(setup: &Setup, full: &[f64]) -> Vec<f64> {
     full[2 * skip..].to_vec()
 }
 
-/// Read what a resume needs from a run file: its scene and where to restart.
+/// Read what a resume needs from a run file: its scene (with `t_end` replaced by `t_end`
+/// if given) and where to restart.
 ///
-/// Refuses a file whose run is complete, one without a checkpoint or final state, and one
-/// whose state does not match its scene's grid.
-pub fn load(path: &Path) -> Result<(Scene, ResumePoint), RunError> {
+/// Refuses a file whose run is complete unless a later `t_end` is given, one without a
+/// checkpoint or final state, one whose state does not match its scene's grid, and a
+/// `t_end` not after the time the run reached.
+pub fn load(path: &Path, t_end: Option<f64>) -> Result<(Scene, ResumePoint), RunError> {
     let input = |e: OutputError| RunError::Input(e.to_string());
     let run = RunFile::open(path).map_err(input)?;
-    if run.status == "complete" {
+    if run.status == "complete" && t_end.is_none() {
         return Err(RunError::Input(format!(
-            "{}: the run is already complete (t_end reached); nothing to resume",
+            "{}: the run is already complete (t_end reached); nothing to resume (extend it \
+             to a later end time with `levee resume {} --t-end T`)",
+            path.display(),
             path.display()
         )));
     }
-    let scene = Scene::from_toml_str(&run.scene_toml, &[]).map_err(|e| {
-        RunError::Input(format!(
-            "{}: the scene stored in the file is not valid: {e}",
-            path.display()
-        ))
-    })?;
+    if let Some(t) = t_end.filter(|t| !t.is_finite()) {
+        return Err(RunError::Input(format!(
+            "--t-end = {t}: must be a finite number > the time the run reached"
+        )));
+    }
+    let parse = |overrides: &[String]| {
+        Scene::from_toml_str(&run.scene_toml, overrides).map_err(|e| {
+            RunError::Input(format!(
+                "{}: the scene stored in the file{} is not valid: {e}",
+                path.display(),
+                if overrides.is_empty() {
+                    ""
+                } else {
+                    " with the new --t-end"
+                }
+            ))
+        })
+    };
+    let scene = parse(&[])?;
     let cp = CheckpointRecord::read(path).map_err(input)?;
     let last_row_t = run.times.last().copied();
+    let max_h_l: Vec<(f64, f64)> = run
+        .diagnostics
+        .iter()
+        .find(|(n, _)| n == "max_h_l")
+        .map(|(_, v)| run.times.iter().copied().zip(v.iter().copied()).collect())
+        .unwrap_or_default();
     let point = match cp {
         Some(cp) => ResumePoint {
             t: cp.t,
@@ -180,6 +207,7 @@ pub fn load(path: &Path) -> Result<(Scene, ResumePoint), RunError> {
             h: (cp.h.is_finite() && cp.h > 0.0).then_some(cp.h),
             baseline: stats_from_attrs(&cp),
             last_row_t,
+            max_h_l,
         },
         None => match (run.final_t, run.final_h_u, run.final_h_l) {
             // A file without a checkpoint (written before the first one was due): restart
@@ -190,6 +218,7 @@ pub fn load(path: &Path) -> Result<(Scene, ResumePoint), RunError> {
                 h: None,
                 baseline: Statistics::default(),
                 last_row_t,
+                max_h_l,
             },
             _ => {
                 return Err(RunError::Input(format!(
@@ -214,6 +243,17 @@ pub fn load(path: &Path) -> Result<(Scene, ResumePoint), RunError> {
             point.t
         )));
     }
+    let reached = point.last_row_t.unwrap_or(point.t).max(point.t);
+    let scene = match t_end {
+        None => scene,
+        Some(t) if !(t > reached) => {
+            return Err(RunError::Input(format!(
+                "--t-end = {t}: must be a finite number > the time the run reached, t = {reached}"
+            )))
+        }
+        // `{:?}` writes every finite f64 as a TOML float (1e20, not a 21-digit integer).
+        Some(t) => parse(&[format!("t_end={t:?}")])?,
+    };
     if !(point.t < scene.t_end) {
         return Err(RunError::Input(format!(
             "{}: the checkpoint is at t = {} >= t_end = {}; nothing to resume",

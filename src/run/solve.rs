@@ -200,6 +200,10 @@ pub fn run_scene_from(
             path: &path,
             force: opts.force,
             scene_toml: &scene_toml,
+            title: &format!(
+                "levee run of scene {}: viscous liquid over a deformable granular bed",
+                scene.name
+            ),
             x: &setup.grid.x,
             dx: setup.grid.dx,
             trajectory: scene.output.trajectory,
@@ -223,6 +227,8 @@ pub fn run_scene_from(
             );
             writer.set_status("running")?;
             writer.set_root_attr_str("resumed", &note)?;
+            // The scene as resumed (a new t_end with `resume --t-end`).
+            writer.set_root_attr_str("scene", &scene_toml)?;
             (r.t, checkpoint::restrict(&setup, &r.y))
         }
     };
@@ -254,7 +260,7 @@ pub fn run_scene_from(
         last: initial,
         log_span: (t_lo.log10(), scene.t_end.log10().max(t_lo.log10() + 1e-12)),
         edge: None,
-        max_h_l: Vec::new(),
+        max_h_l: resume.map(|r| r.max_h_l.clone()).unwrap_or_default(),
         checkpoint: checkpoint::Checkpointer::new(scene, baseline),
     };
     if resume.is_none() {
@@ -373,10 +379,11 @@ pub fn solve_in_memory(
     Ok((setup, outcome, rec))
 }
 
-/// `levee resume FILE`: continue an interrupted, killed or failed run to its end time,
-/// appending to the same file.
-pub fn resume(path: &Path, opts: &RunOptions) -> Result<RunSummary, RunError> {
-    let (scene, point) = checkpoint::load(path)?;
+/// `levee resume FILE [--t-end T]`: continue an interrupted, killed or failed run to its end
+/// time, or any run (a complete one too) to the later end time `t_end`, appending to the same
+/// file; the file's `scene` attribute then records the new end time.
+pub fn resume(path: &Path, opts: &RunOptions, t_end: Option<f64>) -> Result<RunSummary, RunError> {
+    let (scene, point) = checkpoint::load(path, t_end)?;
     let opts = RunOptions {
         output: Some(path.to_path_buf()),
         force: false,

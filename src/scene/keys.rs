@@ -266,7 +266,7 @@ pub const KEYS: &[Key] = &[
         |s| s.output.file.as_deref().map_or(Value::Unset, Value::Path)),
     key!("output", "times", Some("[0.01, 0.1, 1.0, 4.0, 16.0, 50.0, 64.0, 1000.0, 5000.0, 1e5]"),
         Range::Rule("an array of finite numbers in (0, t_end], strictly increasing"),
-        "Explicit output times (those of the paper's figures 2-6).", |_| Value::Other),
+        "Explicit output times; the default, the paper's figure times (figures 2-6), stops at t_end by itself (so changing t_end alone works).", |_| Value::Other),
     key!("output", "per_decade", Some("10"), "", Range::IntAtLeast(0),
         ", at most 1000000 output times in all",
         "Log-spaced output times per decade, from t_min; 0 disables the series.",

@@ -247,6 +247,7 @@ impl Scene {
     pub fn from_toml_str(text: &str, overrides: &[String]) -> Result<Scene, SceneError> {
         let (mut scene, _) = Self::parse(text, "<scene>", overrides)?;
         scene.apply_physical();
+        scene.clip_default_times();
         scene.validate()?;
         Ok(scene)
     }
@@ -271,6 +272,7 @@ impl Scene {
             }
         }
         scene.apply_physical();
+        scene.clip_default_times();
         scene.validate()?;
         Ok(scene)
     }
@@ -290,6 +292,17 @@ impl Scene {
         }
         if let Some(w) = p.deposit_half_width {
             self.deposit.half_width = w / d.length;
+        }
+    }
+
+    /// Output times that are the default ones (the paper's figure times, written in the
+    /// default scene or left out) follow `t_end`: those after it are dropped, so
+    /// `--set t_end=5000` alone works. Other given times are kept and checked by
+    /// [`Scene::validate`], so a time written past `t_end` stays an error.
+    fn clip_default_times(&mut self) {
+        if self.output.times == super::types::Output::default().times {
+            let t_end = self.t_end;
+            self.output.times.retain(|&t| t <= t_end);
         }
     }
 

@@ -243,7 +243,7 @@ fn validation_rules() {
     rejects(&["output.times=[1, 1]"], "output.times[1]");
     rejects(&["output.times=[0]"], "output.times[0]");
     rejects(&["output.times=[1, nan]"], "output.times[1]");
-    rejects(&["t_end=100"], "output.times[7]");
+    rejects(&["t_end=100", "output.times=[1, 200]"], "output.times[1]");
     rejects(&["output.t_min=0"], "output.t_min");
     rejects(&["output.per_decade=1000000"], "output.per_decade");
     rejects(&["output.file=\"\""], "output.file");
@@ -425,4 +425,35 @@ fn table_ranges_cover_optional_sections() {
     bad.push("physical.eta=-1");
     rejects(&bad, "physical.eta");
     assert!(with(&physical).is_ok());
+}
+
+#[test]
+fn default_output_times_follow_t_end() {
+    // The default figure times are clipped at t_end: by override, left out, or as written in
+    // the default scene.
+    let s = with(&["t_end=5000"]).unwrap();
+    assert_eq!(
+        s.output.times,
+        [0.01, 0.1, 1.0, 4.0, 16.0, 50.0, 64.0, 1000.0, 5000.0]
+    );
+    assert_eq!(s.output_times().last().copied(), Some(5000.0));
+    let d = Scene::from_toml_str(DEFAULT_SCENE_TOML, &ov(&["t_end=5000"])).unwrap();
+    assert_eq!(d.output.times, s.output.times);
+    let s = Scene::from_toml_str("t_end = 3\n", &[]).unwrap();
+    assert_eq!(s.output.times, [0.01, 0.1, 1.0]);
+    let s = Scene::from_toml_str("t_end = 3\n[output]\nper_decade = 0\n", &[]).unwrap();
+    assert_eq!(s.output_times(), [0.01, 0.1, 1.0, 3.0]);
+    // A time the scene gives past t_end stays an error naming both numbers.
+    let e = with(&["t_end=5000", "output.times=[1, 6000]"])
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("output.times[1]") && e.contains("6000"), "{e}");
+    assert!(e.contains("t_end = 5000"), "{e}");
+    let e = Scene::from_toml_str("t_end = 10\n[output]\ntimes = [20]\n", &[])
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("20") && e.contains("t_end = 10"), "{e}");
+    // The resolved scene stores the clipped times and reads back the same.
+    let s = with(&["t_end=50"]).unwrap();
+    assert_eq!(Scene::from_toml_str(&s.to_toml(), &[]).unwrap(), s);
 }

@@ -1,0 +1,238 @@
+//! The `levee inspect` report: a run file rendered for humans.
+
+use std::fmt::Write as _;
+
+use super::RunFile;
+
+/// Rows of the diagnostics table shown in full up to this many.
+const MAX_FULL_ROWS: usize = 25;
+/// Rows shown at each end of a longer table.
+const EDGE_ROWS: usize = 10;
+
+fn fmt_num(v: f64) -> String {
+    if !v.is_finite() {
+        format!("{v}")
+    } else {
+        format!("{v:.6e}")
+    }
+}
+
+fn range(values: &[f64]) -> Option<(f64, f64)> {
+    let first = *values.first()?;
+    Some(
+        values
+            .iter()
+            .fold((first, first), |(lo, hi), &v| (lo.min(v), hi.max(v))),
+    )
+}
+
+/// A human-readable account of a run file.
+pub fn inspect_report(run: &RunFile) -> String {
+    let mut out = String::new();
+    // Writing into a String cannot fail.
+    let _ = write_report(&mut out, run);
+    out
+}
+
+fn write_report(out: &mut String, run: &RunFile) -> std::fmt::Result {
+    let status_note = if run.status == "running" {
+        " (the run is still going, or was killed before it could record an outcome)"
+    } else {
+        ""
+    };
+    writeln!(out, "status:        {}{status_note}", run.status)?;
+    writeln!(out, "levee version: {}", run.levee_version)?;
+    writeln!(out, "created:       {}", run.created)?;
+    match range(&run.x) {
+        Some((lo, hi)) => writeln!(
+            out,
+            "grid:          N = {} cells, dx = {}, x from {} to {}",
+            run.x.len(),
+            run.dx,
+            lo,
+            hi
+        )?,
+        None => writeln!(out, "grid:          N = 0 cells, dx = {}", run.dx)?,
+    }
+    match (run.times.first(), run.times.last()) {
+        (Some(first), Some(last)) => writeln!(
+            out,
+            "output times:  {}, t from {} to {}",
+            run.times.len(),
+            first,
+            last
+        )?,
+        _ => writeln!(out, "output times:  0")?,
+    }
+    writeln!(
+        out,
+        "trajectory:    {}",
+        if run.has_trajectory {
+            "stored (h_u, h_l at every output time)"
+        } else {
+            "not stored"
+        }
+    )?;
+    match run.final_t {
+        Some(t) => writeln!(out, "final state:   t = {t}")?,
+        None => writeln!(out, "final state:   none")?,
+    }
+
+    writeln!(out)?;
+    writeln!(out, "scene:")?;
+    for line in run.scene_toml.lines() {
+        writeln!(out, "    {line}")?;
+    }
+
+    writeln!(out)?;
+    write_table(out, run)?;
+
+    writeln!(out)?;
+    if run.solver.is_empty() {
+        writeln!(out, "solver: no statistics recorded")?;
+    } else {
+        writeln!(out, "solver:")?;
+        let width = run.solver.iter().map(|(k, _)| k.len()).max().unwrap_or(0);
+        for (key, value) in &run.solver {
+            writeln!(out, "    {key:<width$}  {value}")?;
+        }
+    }
+    Ok(())
+}
+
+fn write_table(out: &mut String, run: &RunFile) -> std::fmt::Result {
+    let rows = run.times.len();
+    if rows == 0 {
+        return writeln!(out, "diagnostics: no output times recorded");
+    }
+    writeln!(out, "diagnostics:")?;
+    let mut headers = vec!["t".to_string()];
+    headers.extend(run.diagnostics.iter().map(|(name, _)| name.clone()));
+    let mut columns = vec![run.times.as_slice()];
+    columns.extend(run.diagnostics.iter().map(|(_, v)| v.as_slice()));
+    let widths: Vec<usize> = headers.iter().map(|h| h.len().max(13)).collect();
+    let index_width = rows.to_string().len().max(1);
+
+    let mut line = format!("    {:>index_width$}", "#");
+    for (h, w) in headers.iter().zip(&widths) {
+        let _ = write!(line, "  {h:>w$}");
+    }
+    writeln!(out, "{line}")?;
+
+    let write_row = |out: &mut String, i: usize| -> std::fmt::Result {
+        let mut line = format!("    {i:>index_width$}");
+        for (col, w) in columns.iter().zip(&widths) {
+            let cell = col.get(i).map_or_else(|| "-".to_string(), |&v| fmt_num(v));
+            let _ = write!(line, "  {cell:>w$}");
+        }
+        writeln!(out, "{line}")
+    };
+    if rows > MAX_FULL_ROWS {
+        for i in 0..EDGE_ROWS {
+            write_row(out, i)?;
+        }
+        writeln!(out, "    ... {} rows skipped ...", rows - 2 * EDGE_ROWS)?;
+        for i in rows - EDGE_ROWS..rows {
+            write_row(out, i)?;
+        }
+    } else {
+        for i in 0..rows {
+            write_row(out, i)?;
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::output::writer_tests::{
+        shared_files, spec, state, two_diags, write_rows, TempPath, SCENE,
+    };
+    use crate::output::{OutputError, RunWriter};
+
+    #[test]
+    fn report_short_run() {
+        let _files = shared_files();
+        let tmp = TempPath::new("report-short");
+        let diags = two_diags();
+        let mut w = RunWriter::create(&spec(&tmp.0, false, true, &diags)).unwrap();
+        write_rows(&mut w, 0..3);
+        w.set_solver_attr_u64("steps", 42).unwrap();
+        w.set_solver_attr_f64("wall_time_s", 0.5).unwrap();
+        w.set_status("complete").unwrap();
+        drop(w);
+        let report = inspect_report(&RunFile::open(&tmp.0).unwrap());
+        for needle in [
+            "status:        complete\n",
+            "N = 4 cells, dx = 0.5",
+            "output times:  3, t from 0 to 1\n",
+            "front",
+            "volume",
+            "1.500000e0",
+            "steps",
+            "42",
+            "wall_time_s",
+            "volume = 1.5",
+            env!("CARGO_PKG_VERSION"),
+        ] {
+            assert!(report.contains(needle), "{needle:?} not in\n{report}");
+        }
+        assert!(!report.contains("skipped"));
+        assert!(SCENE.lines().all(|l| report.contains(l)));
+    }
+
+    #[test]
+    fn report_long_run_skips_middle_rows() {
+        let _files = shared_files();
+        let tmp = TempPath::new("report-long");
+        let diags = two_diags();
+        let mut w = RunWriter::create(&spec(&tmp.0, false, false, &diags)).unwrap();
+        write_rows(&mut w, 0..30);
+        drop(w);
+        let run = RunFile::open(&tmp.0).unwrap();
+        let report = inspect_report(&run);
+        assert!(report.contains("10 rows skipped"), "{report}");
+        assert!(report.contains("still going, or was killed"), "{report}");
+        assert!(
+            report.contains("solver: no statistics recorded"),
+            "{report}"
+        );
+        let table_rows = report
+            .lines()
+            .filter(|l| l.trim_start().starts_with(|c: char| c.is_ascii_digit()))
+            .count();
+        assert_eq!(table_rows, 20, "{report}");
+        let indices: Vec<usize> = report
+            .lines()
+            .filter_map(|l| l.split_whitespace().next()?.parse().ok())
+            .collect();
+        let expected: Vec<usize> = (0..10).chain(20..30).collect();
+        assert_eq!(indices, expected, "{report}");
+        assert!(report.contains(&fmt_num(state(29).0)));
+    }
+
+    #[test]
+    fn report_empty_run() {
+        let _files = shared_files();
+        let tmp = TempPath::new("report-empty");
+        RunWriter::create(&spec(&tmp.0, false, false, &[])).unwrap();
+        let report = inspect_report(&RunFile::open(&tmp.0).unwrap());
+        assert!(report.contains("output times:  0"), "{report}");
+        assert!(report.contains("no output times recorded"), "{report}");
+    }
+
+    #[test]
+    fn open_errors_name_the_file() {
+        let _files = shared_files();
+        let tmp = TempPath::new("open-missing");
+        let err = RunFile::open(&tmp.0).unwrap_err();
+        assert!(matches!(err, OutputError::NotFound { .. }), "{err:?}");
+        assert!(err.to_string().contains(&tmp.0.display().to_string()));
+
+        std::fs::write(&tmp.0, "this is not an HDF5 file").unwrap();
+        let err = RunFile::open(&tmp.0).unwrap_err();
+        assert!(matches!(err, OutputError::Hdf5 { .. }), "{err:?}");
+        assert!(err.to_string().contains(&tmp.0.display().to_string()));
+    }
+}
