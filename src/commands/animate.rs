@@ -5,8 +5,7 @@
 //! front `x_c` against `log10 t`, the frame's time marked by the dashed line. Output times
 //! are log-spaced, so the frames advance evenly in log time. Uses plotters' GIF backend.
 
-use super::plot::draw_series;
-use super::run_view::{top_of, RunView};
+use super::run_view::{draw_series, top_of, RunView};
 use crate::output::RunFile;
 use plotters::prelude::*;
 use std::path::Path;

@@ -10,34 +10,15 @@
 //! Text is drawn with the DejaVu Sans font embedded in the binary (`data/fonts/`), so no
 //! system font or library is needed. Time axes show `log10 t`.
 
-use super::run_view::{top_of, RunView};
+use super::run_view::{draw_series, err, finite_range, padded, series, top_of, RunView};
 use crate::analysis::stages;
-use crate::model::grid::Grid;
 use crate::output::RunFile;
-use crate::scene::Scene;
 use crate::validation::plots::font;
-use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
 
 /// Snapshot times used when none are given: those of the paper's fig 2.
 pub const DEFAULT_TIMES: [f64; 5] = [0.0, 0.1, 50.0, 1000.0, 100000.0];
-
-pub(super) const SAND: RGBColor = RGBColor(214, 180, 120);
-pub(super) const LIQUID: RGBColor = RGBColor(70, 120, 200);
-pub(super) const YIELD: RGBColor = RGBColor(40, 170, 60);
-
-pub(super) fn err<E: std::fmt::Display>(e: E) -> String {
-    e.to_string()
-}
-
-/// A diagnostic's series from a run file.
-pub(super) fn series<'a>(run: &'a RunFile, name: &str) -> Option<&'a [f64]> {
-    run.diagnostics
-        .iter()
-        .find(|(n, _)| n == name)
-        .map(|(_, v)| v.as_slice())
-}
 
 /// Index of the output row closest to `t` (in log time for `t > 0`).
 fn nearest_row(times: &[f64], t: f64) -> usize {
@@ -51,20 +32,6 @@ fn nearest_row(times: &[f64], t: f64) -> usize {
     (0..times.len())
         .min_by(|&a, &b| key(times[a]).total_cmp(&key(times[b])))
         .unwrap_or(0)
-}
-
-fn finite_range(values: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
-    let (lo, hi) = values
-        .filter(|v| v.is_finite())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
-            (l.min(v), h.max(v))
-        });
-    (lo <= hi).then_some((lo, hi))
-}
-
-fn padded((lo, hi): (f64, f64)) -> std::ops::Range<f64> {
-    let pad = ((hi - lo) * 0.08).max(1e-3 * hi.abs().max(1.0));
-    (lo - pad)..(hi + pad)
 }
 
 /// Plot a run file: profile snapshots at (the output times nearest to) `times` and the
@@ -136,79 +103,6 @@ pub fn plot_run(file: &Path, times: &[f64], out: &Path) -> Result<(), String> {
         &marks,
     )?;
     root.present().map_err(err)?;
-    Ok(())
-}
-
-/// Deposit volume of a run: `mass_u(0) - film * width` (the `x_f` diagnostic gives it too).
-pub(super) fn initial_volume(run: &RunFile, grid: &Grid) -> f64 {
-    let scene = Scene::from_toml_str(&run.scene_toml, &[]).unwrap_or_default();
-    let film_volume = scene.regularisation.film * grid.dx * grid.cells() as f64;
-    series(run, "mass_u")
-        .and_then(|v| v.first().copied())
-        .map(|m| m - film_volume)
-        .filter(|v| *v > 0.0)
-        .unwrap_or(1.0)
-}
-
-pub(super) fn fmt_t(t: f64) -> String {
-    if t == 0.0 {
-        "0".into()
-    } else if (1e-2..1e5).contains(&t.abs()) {
-        format!("{}", (t * 1e4).round() / 1e4)
-    } else {
-        format!("{t:.3e}")
-    }
-}
-
-pub(crate) fn draw_series(
-    area: &DrawingArea<BitMapBackend, Shift>,
-    caption: &str,
-    y_desc: &str,
-    pts: &[(f64, f64)],
-    hline: Option<f64>,
-    vlines: &[f64],
-) -> Result<(), String> {
-    let xr = finite_range(pts.iter().map(|p| p.0)).unwrap_or((-2.0, 5.0));
-    let yr = finite_range(pts.iter().map(|p| p.1).chain(hline)).unwrap_or((0.0, 1.0));
-    let (y_lo, y_hi) = (yr.0, yr.1);
-    let mut chart = ChartBuilder::on(area)
-        .caption(caption, ("sans-serif", 15))
-        .margin(8)
-        .x_label_area_size(30)
-        .y_label_area_size(50)
-        .build_cartesian_2d(xr.0..xr.1.max(xr.0 + 1e-9), padded((y_lo, y_hi)))
-        .map_err(err)?;
-    chart
-        .configure_mesh()
-        .x_desc("log10 t")
-        .y_desc(y_desc)
-        .label_style(("sans-serif", 12))
-        .draw()
-        .map_err(err)?;
-    let y_span = padded((y_lo, y_hi));
-    for &v in vlines {
-        chart
-            .draw_series(DashedLineSeries::new(
-                vec![(v, y_span.start), (v, y_span.end)],
-                3,
-                4,
-                RGBColor(120, 120, 120).stroke_width(1),
-            ))
-            .map_err(err)?;
-    }
-    if let Some(h) = hline {
-        chart
-            .draw_series(DashedLineSeries::new(
-                vec![(xr.0, h), (xr.1, h)],
-                6,
-                4,
-                RED.stroke_width(2),
-            ))
-            .map_err(err)?;
-    }
-    chart
-        .draw_series(LineSeries::new(pts.iter().copied(), BLACK.stroke_width(2)))
-        .map_err(err)?;
     Ok(())
 }
 

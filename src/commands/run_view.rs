@@ -1,7 +1,7 @@
 //! A run file opened for plotting, and its profile panel (grains, liquid, yielded band),
-//! shared by the static plot ([`super::plot::plot_run`]) and the animation.
+//! and the drawing helpers shared by the static plot ([`super::plot::plot_run`]) and the
+//! animation.
 
-use super::plot::{err, fmt_t, initial_volume, series, LIQUID, SAND, YIELD};
 use crate::analysis::diagnostics::{yielded_faces, DiagnosticParams};
 use crate::model::grid::Grid;
 use crate::output::RunFile;
@@ -10,6 +10,43 @@ use crate::validation::plots::font;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
+
+const SAND: RGBColor = RGBColor(214, 180, 120);
+const LIQUID: RGBColor = RGBColor(70, 120, 200);
+const YIELD: RGBColor = RGBColor(40, 170, 60);
+
+pub(super) fn err<E: std::fmt::Display>(e: E) -> String {
+    e.to_string()
+}
+
+/// A diagnostic's series from a run file.
+pub(super) fn series<'a>(run: &'a RunFile, name: &str) -> Option<&'a [f64]> {
+    run.diagnostics
+        .iter()
+        .find(|(n, _)| n == name)
+        .map(|(_, v)| v.as_slice())
+}
+
+/// Deposit volume of a run: `mass_u(0) - film * width` (the `x_f` diagnostic gives it too).
+pub(super) fn initial_volume(run: &RunFile, grid: &Grid) -> f64 {
+    let scene = Scene::from_toml_str(&run.scene_toml, &[]).unwrap_or_default();
+    let film_volume = scene.regularisation.film * grid.dx * grid.cells() as f64;
+    series(run, "mass_u")
+        .and_then(|v| v.first().copied())
+        .map(|m| m - film_volume)
+        .filter(|v| *v > 0.0)
+        .unwrap_or(1.0)
+}
+
+pub(super) fn fmt_t(t: f64) -> String {
+    if t == 0.0 {
+        "0".into()
+    } else if (1e-2..1e5).contains(&t.abs()) {
+        format!("{}", (t * 1e4).round() / 1e4)
+    } else {
+        format!("{t:.3e}")
+    }
+}
 
 /// A run file opened for plotting: its scene and grid, the yield test's parameters and the
 /// x window where anything happened (shared by [`plot_run`] and the animation).
@@ -187,6 +224,74 @@ fn draw_profile(
             idx.iter().map(|&j| (x[j], hl[j] + hu[j])),
             BLACK.stroke_width(1),
         ))
+        .map_err(err)?;
+    Ok(())
+}
+
+pub(super) fn finite_range(values: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
+    let (lo, hi) = values
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
+            (l.min(v), h.max(v))
+        });
+    (lo <= hi).then_some((lo, hi))
+}
+
+pub(super) fn padded((lo, hi): (f64, f64)) -> std::ops::Range<f64> {
+    let pad = ((hi - lo) * 0.08).max(1e-3 * hi.abs().max(1.0));
+    (lo - pad)..(hi + pad)
+}
+
+/// A time series against `log10 t`, with an optional dashed level `hline` and dashed
+/// vertical lines at `vlines`.
+pub(super) fn draw_series(
+    area: &DrawingArea<BitMapBackend, Shift>,
+    caption: &str,
+    y_desc: &str,
+    pts: &[(f64, f64)],
+    hline: Option<f64>,
+    vlines: &[f64],
+) -> Result<(), String> {
+    let xr = finite_range(pts.iter().map(|p| p.0)).unwrap_or((-2.0, 5.0));
+    let yr = finite_range(pts.iter().map(|p| p.1).chain(hline)).unwrap_or((0.0, 1.0));
+    let (y_lo, y_hi) = (yr.0, yr.1);
+    let mut chart = ChartBuilder::on(area)
+        .caption(caption, ("sans-serif", 15))
+        .margin(8)
+        .x_label_area_size(30)
+        .y_label_area_size(50)
+        .build_cartesian_2d(xr.0..xr.1.max(xr.0 + 1e-9), padded((y_lo, y_hi)))
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .x_desc("log10 t")
+        .y_desc(y_desc)
+        .label_style(("sans-serif", 12))
+        .draw()
+        .map_err(err)?;
+    let y_span = padded((y_lo, y_hi));
+    for &v in vlines {
+        chart
+            .draw_series(DashedLineSeries::new(
+                vec![(v, y_span.start), (v, y_span.end)],
+                3,
+                4,
+                RGBColor(120, 120, 120).stroke_width(1),
+            ))
+            .map_err(err)?;
+    }
+    if let Some(h) = hline {
+        chart
+            .draw_series(DashedLineSeries::new(
+                vec![(xr.0, h), (xr.1, h)],
+                6,
+                4,
+                RED.stroke_width(2),
+            ))
+            .map_err(err)?;
+    }
+    chart
+        .draw_series(LineSeries::new(pts.iter().copied(), BLACK.stroke_width(2)))
         .map_err(err)?;
     Ok(())
 }
