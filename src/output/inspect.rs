@@ -15,6 +15,9 @@ pub struct RunFile {
     pub status: String,
     pub levee_version: String,
     pub created: String,
+    /// The CF `history` lines (one per command that wrote the file); empty in files written
+    /// before levee recorded it.
+    pub history: String,
     pub x: Vec<f64>,
     pub dx: f64,
     /// Output times (`/diagnostics/t`).
@@ -96,6 +99,11 @@ impl RunFile {
         let status = str_attr("status")?;
         let levee_version = str_attr("levee_version")?;
         let created = str_attr("created")?;
+        let history = if has_attr(root, "history").unwrap_or(false) {
+            str_attr("history")?
+        } else {
+            String::new()
+        };
 
         require(&file, path, "grid")?;
         let x_ds = file.dataset("grid/x").ctx(path, "cannot open /grid/x")?;
@@ -168,6 +176,7 @@ impl RunFile {
             status,
             levee_version,
             created,
+            history,
             x,
             dx,
             times,

@@ -43,6 +43,10 @@ fn write_report(out: &mut String, run: &RunFile) -> std::fmt::Result {
     writeln!(out, "status:        {}{status_note}", run.status)?;
     writeln!(out, "levee version: {}", run.levee_version)?;
     writeln!(out, "created:       {}", run.created)?;
+    for (i, line) in run.history.lines().enumerate() {
+        let head = if i == 0 { "history:" } else { "" };
+        writeln!(out, "{head:<15}{line}")?;
+    }
     match range(&run.x) {
         Some((lo, hi)) => writeln!(
             out,
@@ -151,6 +155,13 @@ mod tests {
     };
     use crate::output::{OutputError, RunWriter};
 
+    /// The first `history` line as the writer stored it.
+    fn run_history(path: &std::path::Path) -> String {
+        let run = RunFile::open(path).unwrap();
+        assert!(run.history.contains(" levee "), "{:?}", run.history);
+        run.history.lines().next().unwrap().to_string()
+    }
+
     #[test]
     fn report_short_run() {
         let _files = shared_files();
@@ -175,6 +186,7 @@ mod tests {
             "wall_time_s",
             "volume = 1.5",
             env!("CARGO_PKG_VERSION"),
+            &format!("history:       {}", run_history(&tmp.0)),
         ] {
             assert!(report.contains(needle), "{needle:?} not in\n{report}");
         }
