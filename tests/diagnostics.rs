@@ -2,7 +2,7 @@
 //! stage and physical attributes of a run file, and the plots.
 
 use levee::analysis::diagnostics::{edge_warning, DiagnosticParams, Diagnostics, DIAGNOSTICS};
-use levee::model::grid::Grid;
+use levee::model::grid::{Geometry, Grid};
 use levee::output::RunFile;
 use levee::run::{run_scene, RunOptions};
 use levee::scene::Scene;
@@ -112,17 +112,19 @@ fn edge_warning_fires_near_the_ends_only() {
     let p = params(0.25);
     let mut h_u = vec![1e-5; 100];
     let mut h_l = vec![1.0; 100];
-    assert!(edge_warning(&h_u, &h_l, &p).is_none());
+    assert!(edge_warning(&h_u, &h_l, &p, Geometry::Planar).is_none());
     h_u[97] = 0.1;
-    assert!(edge_warning(&h_u, &h_l, &p).unwrap().contains("liquid"));
+    assert!(edge_warning(&h_u, &h_l, &p, Geometry::Planar)
+        .unwrap()
+        .contains("liquid"));
     h_u[97] = 1e-5;
     h_l[2] = 1.01;
-    let w = edge_warning(&h_u, &h_l, &p).unwrap();
+    let w = edge_warning(&h_u, &h_l, &p, Geometry::Planar).unwrap();
     assert!(w.contains("granular") && !w.contains("liquid"), "{w}");
     h_l[2] = 1.0;
     h_u[50] = 5.0;
     h_l[50] = 0.5;
-    assert!(edge_warning(&h_u, &h_l, &p).is_none());
+    assert!(edge_warning(&h_u, &h_l, &p, Geometry::Planar).is_none());
 }
 
 fn temp(name: &str) -> std::path::PathBuf {

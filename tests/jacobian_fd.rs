@@ -200,3 +200,90 @@ fn rhs_conserves_each_layer() {
     let scale = inf_norm(f.iter().copied());
     assert!(su.abs() < 1e-12 * scale * 50.0 && sl.abs() < 1e-12 * scale * 50.0);
 }
+
+/// The axisymmetric model on `[0, R]`: annuli, area-weighted fluxes, the axis a zero-flux face.
+fn radial_model(cells: usize, radius: f64, mu_s: f64, alpha: f64, delta: f64) -> TwoLayerModel {
+    TwoLayerModel::new(
+        Grid::radial(radius, cells),
+        FluxParams {
+            yield_fn: YieldFunction { mu_s, delta },
+            alpha,
+            dx: radius / cells as f64,
+            limiter: Default::default(),
+        },
+    )
+}
+
+#[test]
+fn radial_random_states() {
+    let mut rng = rand::rngs::StdRng::seed_from_u64(17);
+    for &(mu_s, alpha) in &[(0.25, 1.0), (0.0, 1.0), (0.4, 10.0)] {
+        let m = radial_model(24, 1.0, mu_s, alpha, 1e-9);
+        for _ in 0..3 {
+            let y: Vec<f64> = (0..m.len())
+                .map(|i| {
+                    if i % 2 == 0 {
+                        rng.random_range(1e-5..1.0)
+                    } else {
+                        rng.random_range(0.5..1.5)
+                    }
+                })
+                .collect();
+            let (err, skipped) = check(&m, &y);
+            assert!(err <= 1e-6, "mu_s={mu_s} alpha={alpha}: rel error {err:e}");
+            assert!(skipped <= m.len() / 10, "{skipped} kinked columns");
+            check_pattern(&m, &y);
+        }
+    }
+}
+
+/// A pond inside a levee ring with slopes at μ_s ± ε, on annuli; the sharp δ = 1e-12
+/// transition checked in double-double.
+#[test]
+fn radial_levee_state() {
+    let mu_s = 0.25;
+    let m = radial_model(40, 4.0, mu_s, 1.0, 1e-9);
+    let mut y = Vec::new();
+    for &r in &m.grid.x {
+        let surface = if r < 2.0 { 1.0 + mu_s * (2.0 - r) } else { 1.0 };
+        let bed = if r < 1.5 {
+            0.8 + 0.1 * r
+        } else if r < 2.3 {
+            1.0 + (mu_s + 1e-5) * (2.3 - r)
+        } else {
+            1.0
+        };
+        let h_u = (surface - bed).max(0.0) + 1e-5 * (1.0 + 0.2 * (3.0 * r).sin());
+        y.push(h_u);
+        y.push(bed);
+    }
+    untie(&mut y, 21);
+    check_double_double(&radial_model(40, 4.0, mu_s, 1.0, 1e-12), &y);
+    let (err, skipped) = check(&m, &y);
+    assert!(
+        err <= 1e-6,
+        "rel error {err:e} ({skipped} at switching points)"
+    );
+    assert!(skipped <= m.len() / 5, "{skipped} kinked columns");
+    check_pattern(&m, &y);
+}
+
+/// The volume of revolution `Σ V_j h_j` of each layer is conserved: `Σ V_j f_j = 0` to
+/// round-off (an unweighted sum is not: the annuli differ in size).
+#[test]
+fn radial_rhs_conserves_each_layer() {
+    let mut rng = rand::rngs::StdRng::seed_from_u64(5);
+    let m = radial_model(50, 1.0, 0.25, 1.0, 1e-9);
+    let y: Vec<f64> = (0..m.len()).map(|_| rng.random_range(0.0..1.0)).collect();
+    let mut f = vec![0.0; m.len()];
+    m.rhs_inplace(&y, &mut f);
+    let (fu, fl) = TwoLayerModel::unpack(&f);
+    let vol = |v: &[f64]| m.grid.integrate(v);
+    let scale = m
+        .grid
+        .integrate(&fu.iter().map(|v| v.abs()).collect::<Vec<_>>());
+    assert!(vol(&fu).abs() < 1e-13 * scale, "{} vs {scale}", vol(&fu));
+    assert!(vol(&fl).abs() < 1e-13 * scale, "{}", vol(&fl));
+    let plain: f64 = fu.iter().sum();
+    assert!(plain.abs() > 1e-6 * scale, "unweighted sum {plain}");
+}

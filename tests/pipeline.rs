@@ -177,3 +177,69 @@ fn mirror_half_domain_matches_whole_domain() {
     );
     assert!(bad.unwrap_err().to_string().contains("domain.mirror"));
 }
+
+/// Issue 13: an axisymmetric run writes the geometry attribute of `/grid`, conserves both
+/// volumes of revolution, keeps its diagnostics radial and reads back; mirror and an
+/// off-axis deposit are refused with the field named.
+#[test]
+fn axisymmetric_run_writes_r_and_conserves_volumes() {
+    let path = temp("axisym");
+    let scene = short_scene(&[
+        "domain.geometry=\"axisymmetric\"",
+        "domain.dx=0.05",
+        "t_end=1",
+        "output.times=[0.1, 1]",
+    ]);
+    assert_eq!(scene.cells(), 200);
+    let summary = run_scene(
+        &scene,
+        &RunOptions {
+            output: Some(path.clone()),
+            force: true,
+            ..RunOptions::default()
+        },
+    )
+    .unwrap();
+    assert!(summary.status.is_completed(), "{}", summary.status);
+    let (du, dl) = summary.mass_change();
+    assert!(du.abs() < 1e-12 && dl.abs() < 1e-12, "{du:e} {dl:e}");
+    // the cone's volume of revolution, π/3, on the annuli
+    let v = summary.deposit_volume;
+    assert!((v - std::f64::consts::PI / 3.0).abs() < 2e-3, "{v}");
+    assert!(summary.warnings.is_empty(), "{:?}", summary.warnings);
+    assert!(summary.last.x_c > 1.0 && summary.last.x_c < 10.0);
+    {
+        let f = hdf5::File::open(&path).unwrap();
+        let g = f.group("grid").unwrap();
+        let geometry: hdf5::types::VarLenUnicode =
+            g.attr("geometry").unwrap().read_scalar().unwrap();
+        assert_eq!(geometry.as_str(), "axisymmetric");
+        assert!(f.link_exists("grid/x"));
+    }
+    let run = RunFile::open(&path).unwrap();
+    assert_eq!(run.x.len(), 200);
+    assert!((run.x[0] - 0.025).abs() < 1e-15);
+    let _ = std::fs::remove_file(&path);
+    for (bad, field) in [
+        ("domain.mirror=true", "domain.mirror"),
+        ("deposit.centre=0.5", "deposit.centre"),
+    ] {
+        let e = Scene::from_toml_str(
+            levee::scene::DEFAULT_SCENE_TOML,
+            &["domain.geometry=\"axisymmetric\"".into(), bad.into()],
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains(field), "{e}");
+    }
+    let e = Scene::from_toml_str(
+        levee::scene::DEFAULT_SCENE_TOML,
+        &["domain.geometry=\"conical\"".into()],
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("domain.geometry") && e.contains("axisymmetric"),
+        "{e}"
+    );
+}

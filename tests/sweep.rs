@@ -39,7 +39,10 @@ fn members_cover_the_product_with_equal_volume() {
     assert!(names.contains(&"tiny-quartic-alpha1-mu0.3"), "{names:?}");
     for mm in &m {
         assert!(mm.scene.sweep.is_none());
-        let v = levee::model::initial::shape_volume(&mm.scene.deposit.mound());
+        let v = levee::model::initial::shape_volume(
+            &mm.scene.deposit.mound(),
+            mm.scene.domain.geometry,
+        );
         assert!((v - 1.0).abs() < 1e-12, "{}: {v}", mm.name);
         if mm.scene.deposit.shape == Shape::Quartic {
             assert!((mm.scene.deposit.height - 15.0 / 16.0).abs() < 1e-12);

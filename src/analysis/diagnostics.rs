@@ -3,7 +3,10 @@
 //!
 //! Volumes are fractions of the initial deposit volume `V` (film excluded). The crests are
 //! the maxima of the granular thickness `h_l` on either side of the deposit centre; the
-//! pond is the liquid between them.
+//! pond is the liquid between them. On a radius ([`Geometry::Axisymmetric`]) there is one
+//! crest, a ring: the pond is the liquid inside it, the spill height is the crest's, volumes
+//! are `2π ∫ h r dr`, and every position (`x_c`, `liquid_extent`, the yielded band) is a
+//! radius.
 //!
 //! * `inside_crests`: liquid between the two crests (film subtracted).
 //! * `below_spill`: the part of that liquid lying below the *lower* crest's height
@@ -17,12 +20,13 @@
 //!
 //! The granular diagnostics are the levee front `x_c` (largest `|x - centre|` where `h_l`
 //! differs from the flat bed by [`DISTURBANCE_THRESHOLD`] times the bed thickness, fig 3d), the
-//! quasi-rigid location `x_f = √(V/μ_s)` of eq. (3.1) (NaN when `μ_s = 0`), and the length
+//! quasi-rigid location `x_f = √(V/μ_s)` of eq. (3.1) (on a radius the cone of slope `μ_s`
+//! and volume `V`, `r_f = (3V/(π μ_s))^{1/3}`; NaN when `μ_s = 0`), and the length
 //! `yielded_length` (𝓛 of fig 5c) of the yielded band below the liquid: the total length, both
 //! sides together, of the cell faces where `|∂H/∂x| > μ_s` and both neighbouring cells carry
 //! liquid above the film.
 
-use crate::model::grid::Grid;
+use crate::model::grid::{Geometry, Grid};
 
 /// Liquid thicker than the film by this much counts as liquid (liquid extent, yielded band,
 /// domain-end warning).
@@ -40,8 +44,16 @@ pub const N_DIAGNOSTICS: usize = 14;
 /// Names, units and meanings of the diagnostics, in the order of [`Diagnostics::values`].
 /// The single source of the dataset names, `units` and `long_name` attributes in the file.
 pub const DIAGNOSTICS: [(&str, &str, &str); N_DIAGNOSTICS] = [
-    ("mass_u", "L^2", "liquid volume per unit width, sum of h_u dx (film included)"),
-    ("mass_l", "L^2", "granular volume per unit width, sum of h_l dx"),
+    (
+        "mass_u",
+        "L^2 (planar) or L^3 (axisymmetric)",
+        "liquid volume: per unit width, sum of h_u dx, or of revolution, 2 pi sum of h_u r dr (film included)",
+    ),
+    (
+        "mass_l",
+        "L^2 (planar) or L^3 (axisymmetric)",
+        "granular volume: per unit width, sum of h_l dx, or of revolution, 2 pi sum of h_l r dr",
+    ),
     ("max_h_l", "L", "maximum granular thickness (fig 8b)"),
     (
         "trapped_fraction",
@@ -53,37 +65,37 @@ pub const DIAGNOSTICS: [(&str, &str, &str); N_DIAGNOSTICS] = [
     (
         "inside_crests",
         "1",
-        "liquid between the two granular crests, film excluded, over the deposit volume",
+        "liquid between the two granular crests (inside the crest ring), film excluded, over the deposit volume",
     ),
     (
         "below_spill",
         "1",
-        "liquid between the crests and below the lower crest's height, film excluded, over the deposit volume",
+        "liquid between the crests (inside the ring) and below the lower crest's height, film excluded, over the deposit volume",
     ),
     (
         "outside_crests",
         "1",
-        "liquid outside the two granular crests (the films), film excluded, over the deposit volume",
+        "liquid outside the granular crests (the films), film excluded, over the deposit volume",
     ),
     (
         "liquid_extent",
         "L",
-        "largest |x - centre| where h_u exceeds the film by 1e-3",
+        "largest |x - centre| (radius r) where h_u exceeds the film by 1e-3",
     ),
     (
         "x_c",
         "L",
-        "levee front: largest |x - centre| where |h_l - bed| > 1e-3 bed (fig 3d)",
+        "levee front: largest |x - centre| (radius r) where |h_l - bed| > 1e-3 bed (fig 3d)",
     ),
     (
         "x_f",
         "L",
-        "quasi-rigid location sqrt(V / mu_s) of eq. (3.1); NaN when mu_s = 0",
+        "quasi-rigid location sqrt(V / mu_s) of eq. (3.1), (3 V / (pi mu_s))^(1/3) axisymmetric; NaN when mu_s = 0",
     ),
     (
         "yielded_length",
         "L",
-        "length of the yielded band below the liquid, |dH/dx| > mu_s, both sides (fig 5c)",
+        "length of the yielded band below the liquid, |dH/dx| > mu_s, both sides (fig 5c); its radial width axisymmetric",
     ),
     ("crest_height", "L", "granular thickness at the lower of the two crests"),
 ];
@@ -123,9 +135,16 @@ pub struct Diagnostics {
     pub crest_height: f64,
 }
 
-/// Indices of the two crests (maxima of `h_l` left and right of `centre`).
+/// Indices of the two crests (maxima of `h_l` left and right of `centre`); on a radius the
+/// axis cell and the crest ring (the maximum of `h_l`), so that the pond is `left..=right`.
 pub fn crests(grid: &Grid, h_l: &[f64], centre: f64) -> (usize, usize) {
     let n = grid.cells();
+    if grid.geometry == Geometry::Axisymmetric {
+        let ring = (0..n)
+            .max_by(|&a, &b| h_l[a].total_cmp(&h_l[b]))
+            .unwrap_or(0);
+        return (0, ring);
+    }
     let split = grid.x.partition_point(|&x| x < centre);
     let argmax = |r: std::ops::Range<usize>| {
         r.clone()
@@ -153,18 +172,21 @@ impl Diagnostics {
     pub fn compute(grid: &Grid, h_u: &[f64], h_l: &[f64], p: &DiagnosticParams) -> Self {
         let n = grid.cells();
         let (left, right) = crests(grid, h_l, p.centre);
-        let spill = h_l[left].min(h_l[right]);
-        let (mut inside, mut below, mut outside) = (0.0, 0.0, 0.0);
+        let spill = match grid.geometry {
+            Geometry::Planar => h_l[left].min(h_l[right]),
+            Geometry::Axisymmetric => h_l[right],
+        };
+        let (mut inside, mut below, mut outside) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
         for j in 0..n {
             let liquid = (h_u[j] - p.film).max(0.0);
             if (left..=right).contains(&j) {
-                inside += liquid;
-                below += (spill - h_l[j]).clamp(0.0, liquid);
+                inside[j] = liquid;
+                below[j] = (spill - h_l[j]).clamp(0.0, liquid);
             } else {
-                outside += liquid;
+                outside[j] = liquid;
             }
         }
-        let scale = grid.dx / p.deposit_volume;
+        let fraction = |v: &[f64]| grid.integrate(v) / p.deposit_volume;
         let extent = |mask: &dyn Fn(usize) -> bool| {
             (0..n)
                 .filter(|&j| mask(j))
@@ -174,21 +196,23 @@ impl Diagnostics {
         let liquid_extent = extent(&|j| h_u[j] - p.film > LIQUID_THRESHOLD);
         let x_c = extent(&|j| (h_l[j] - p.bed).abs() > DISTURBANCE_THRESHOLD * p.bed);
         let yielded = yielded_faces(grid, h_u, h_l, p);
-        let x_f = if p.mu_s > 0.0 {
-            (p.deposit_volume / p.mu_s).sqrt()
-        } else {
-            f64::NAN
+        let x_f = match grid.geometry {
+            _ if p.mu_s <= 0.0 => f64::NAN,
+            Geometry::Planar => (p.deposit_volume / p.mu_s).sqrt(),
+            Geometry::Axisymmetric => {
+                (3.0 * p.deposit_volume / (std::f64::consts::PI * p.mu_s)).cbrt()
+            }
         };
         Diagnostics {
             mass_u: grid.integrate(h_u),
             mass_l: grid.integrate(h_l),
             max_h_l: h_l.iter().copied().fold(f64::NEG_INFINITY, f64::max),
-            trapped_fraction: below * scale,
+            trapped_fraction: fraction(&below),
             min_h_u: h_u.iter().copied().fold(f64::INFINITY, f64::min),
             min_h_l: h_l.iter().copied().fold(f64::INFINITY, f64::min),
-            inside_crests: inside * scale,
-            below_spill: below * scale,
-            outside_crests: outside * scale,
+            inside_crests: fraction(&inside),
+            below_spill: fraction(&below),
+            outside_crests: fraction(&outside),
             liquid_extent,
             x_c,
             x_f,
@@ -219,11 +243,21 @@ impl Diagnostics {
 }
 
 /// Why the domain may be too small for a state: liquid or disturbed grains within
-/// [`EDGE_CELLS`] cells of an end. `None` when both ends are quiet.
-pub fn edge_warning(h_u: &[f64], h_l: &[f64], p: &DiagnosticParams) -> Option<String> {
+/// [`EDGE_CELLS`] cells of an end (of the outer wall on a radius: the axis is no end). `None`
+/// when the ends are quiet.
+pub fn edge_warning(
+    h_u: &[f64],
+    h_l: &[f64],
+    p: &DiagnosticParams,
+    geometry: Geometry,
+) -> Option<String> {
     let n = h_u.len();
     let k = EDGE_CELLS.min(n);
-    let ends = (0..k).chain(n - k..n);
+    let inner = match geometry {
+        Geometry::Planar => k,
+        Geometry::Axisymmetric => 0,
+    };
+    let ends = (0..inner).chain(n - k..n);
     let mut what = Vec::new();
     if ends.clone().any(|j| h_u[j] - p.film > LIQUID_THRESHOLD) {
         what.push("liquid");

@@ -3,7 +3,7 @@
 //! animation.
 
 use crate::analysis::diagnostics::{yielded_faces, DiagnosticParams};
-use crate::model::grid::Grid;
+use crate::model::grid::{Geometry, Grid};
 use crate::output::RunFile;
 use crate::scene::Scene;
 use crate::validation::plots::font;
@@ -30,7 +30,7 @@ pub(super) fn series<'a>(run: &'a RunFile, name: &str) -> Option<&'a [f64]> {
 /// Deposit volume of a run: `mass_u(0) - film * width` (the `x_f` diagnostic gives it too).
 pub(super) fn initial_volume(run: &RunFile, grid: &Grid) -> f64 {
     let scene = Scene::from_toml_str(&run.scene_toml, &[]).unwrap_or_default();
-    let film_volume = scene.regularisation.film * grid.dx * grid.cells() as f64;
+    let film_volume = grid.integrate(&vec![scene.regularisation.film; grid.cells()]);
     series(run, "mass_u")
         .and_then(|v| v.first().copied())
         .map(|m| m - film_volume)
@@ -71,7 +71,7 @@ impl RunView {
         }
         let scene = Scene::from_toml_str(&run.scene_toml, &[])
             .map_err(|e| format!("{}: stored scene: {e}", file.display()))?;
-        let grid = Grid::new(scene.domain.half_width, run.x.len());
+        let grid = Grid::of(scene.domain.geometry, scene.domain.half_width, run.x.len());
         let volume = initial_volume(&run, &grid);
         let params = DiagnosticParams {
             centre: scene.deposit.centre,
@@ -88,7 +88,10 @@ impl RunView {
             .filter(|v| v.is_finite())
             .fold(scene.deposit.half_width, f64::max);
         let half = (reach * 1.15 + 0.3).min(scene.domain.half_width);
-        let window = (scene.deposit.centre - half, scene.deposit.centre + half);
+        let window = match grid.geometry {
+            Geometry::Planar => (scene.deposit.centre - half, scene.deposit.centre + half),
+            Geometry::Axisymmetric => (0.0, half),
+        };
         Ok(RunView {
             run,
             scene,
@@ -128,6 +131,7 @@ impl RunView {
         draw_profile(
             area,
             caption,
+            self.grid.geometry.coordinate(),
             &self.run.x,
             hu,
             hl,
@@ -164,6 +168,7 @@ pub(crate) fn top_of<'a>(profiles: impl Iterator<Item = (&'a [f64], &'a [f64])>)
 fn draw_profile(
     area: &DrawingArea<BitMapBackend, Shift>,
     caption: &str,
+    coord: &str,
     x: &[f64],
     hu: &[f64],
     hl: &[f64],
@@ -181,7 +186,7 @@ fn draw_profile(
     chart
         .configure_mesh()
         .disable_mesh()
-        .x_desc("x")
+        .x_desc(coord)
         .y_desc("height")
         .label_style(("sans-serif", 12))
         .draw()

@@ -58,7 +58,8 @@ pub fn members(base: &Scene) -> Vec<Member> {
     } else {
         sw.shape.clone()
     };
-    let base_volume = shape_volume(&base.deposit.mound());
+    let geometry = base.domain.geometry;
+    let base_volume = shape_volume(&base.deposit.mound(), geometry);
     let mut out = Vec::new();
     for &shape in &shapes {
         for &alpha in &alphas {
@@ -70,10 +71,13 @@ pub fn members(base: &Scene) -> Vec<Member> {
                 if shape != base.deposit.shape {
                     s.deposit.shape = shape;
                     if sw.equal_volume && s.deposit.profile.is_none() {
-                        let unit = shape_volume(&Mound {
-                            height: 1.0,
-                            ..s.deposit.mound()
-                        });
+                        let unit = shape_volume(
+                            &Mound {
+                                height: 1.0,
+                                ..s.deposit.mound()
+                            },
+                            geometry,
+                        );
                         s.deposit.height = base_volume / unit;
                     }
                 }

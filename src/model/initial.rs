@@ -1,6 +1,6 @@
 //! Initial state: a flat bed, a viscous deposit on it, and the coating film (Appendix A).
 
-use crate::model::grid::Grid;
+use crate::model::grid::{Geometry, Grid};
 use serde::{Deserialize, Serialize};
 
 /// Shape of the initial viscous deposit `h_u(x, 0)` (excluding the precursor
@@ -60,18 +60,29 @@ pub fn deposit_shape(d: &Mound, x: f64) -> f64 {
         }
 }
 
-/// Exact volume of a shaped deposit, `∫ h dx`.
-pub fn shape_volume(d: &Mound) -> f64 {
+/// Exact volume of a shaped deposit: `∫ h dx` on a line, `2π ∫ h r dr` as a solid of
+/// revolution about its centre (cone `π h w²/3`, paraboloid `π h w²/2`, quartic `π h w²/3`).
+pub fn shape_volume(d: &Mound, geometry: Geometry) -> f64 {
     let hw = d.height * d.half_width;
-    match d.shape {
-        Shape::Triangle => hw,
-        Shape::Parabola => 4.0 / 3.0 * hw,
-        Shape::Quartic => 16.0 / 15.0 * hw,
+    match geometry {
+        Geometry::Planar => match d.shape {
+            Shape::Triangle => hw,
+            Shape::Parabola => 4.0 / 3.0 * hw,
+            Shape::Quartic => 16.0 / 15.0 * hw,
+        },
+        Geometry::Axisymmetric => {
+            let pi_hw2 = std::f64::consts::PI * hw * d.half_width;
+            match d.shape {
+                Shape::Triangle | Shape::Quartic => pi_hw2 / 3.0,
+                Shape::Parabola => pi_hw2 / 2.0,
+            }
+        }
     }
 }
 
 /// A deposit profile read from CSV: rows `x, h_u` (a header line is allowed), `x` strictly
-/// increasing; linear between rows, zero outside.
+/// increasing; linear between rows, zero outside. In an axisymmetric scene the first column
+/// is the radius `r`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Profile {
     pub x: Vec<f64>,
@@ -188,7 +199,23 @@ mod tests {
                     .map(|&x| deposit_shape(&d, x))
                     .collect::<Vec<_>>(),
             );
-            assert!((v - shape_volume(&d)).abs() < 1e-5, "{shape:?}: {v}");
+            assert!(
+                (v - shape_volume(&d, Geometry::Planar)).abs() < 1e-5,
+                "{shape:?}: {v}"
+            );
+            let radial = Grid::radial(10.0, 5000);
+            let v: f64 = radial.integrate(
+                &radial
+                    .x
+                    .iter()
+                    .map(|&x| deposit_shape(&d, x))
+                    .collect::<Vec<_>>(),
+            );
+            let exact = shape_volume(&d, Geometry::Axisymmetric);
+            assert!(
+                (v - exact).abs() < 1e-5,
+                "{shape:?} of revolution: {v} vs {exact}"
+            );
         }
     }
 

@@ -1,9 +1,12 @@
 //! The semi-discrete two-layer model: conservative finite volumes on a cell-centred grid.
 //!
 //! State vector ordered by cell, `y = (h_u,0, h_l,0, h_u,1, h_l,1, …)`, so the Jacobian is
-//! block-banded. Each layer obeys `dh_j/dt = −(Q_{j+½} − Q_{j−½})/Δx` with the face fluxes of
-//! [`crate::model::physics::flux`] and `Q = 0` on the two end faces, so the discrete mass of each
-//! layer is conserved to round-off whatever the fluxes are.
+//! block-banded. Each layer obeys `dh_j/dt = −(A_{j+½} Q_{j+½} − A_{j−½} Q_{j−½}) / V_j` with
+//! the face fluxes of [`crate::model::physics::flux`], the face areas `A` and cell volumes `V`
+//! of the grid's [`crate::model::grid::Geometry`] (`A = 1`, `V = Δx` planar; `A = r`,
+//! `V = r_j Δx` on annuli) and `Q = 0` on the two end faces (the axis `r = 0` is one, with
+//! mirror ghosts), so the discrete volume `Σ V_j h_j` of each layer is conserved to round-off
+//! whatever the fluxes are.
 //!
 //! The Jacobian is assembled from the exact derivatives of every face flux (see
 //! [`crate::model::physics::real`]); its pattern, a block-pentadiagonal band of 2×2 blocks
@@ -104,24 +107,26 @@ impl TwoLayerModel {
     /// double-double is the finite-difference oracle of the Jacobian check).
     pub fn rhs_generic<R: Real>(&self, y: &[R], dydt: &mut [R]) {
         let n = self.cells();
-        let inv_dx = 1.0 / self.grid.dx;
+        let g = &self.grid;
         let zero = R::cst(0.0);
         let (mut qu_left, mut ql_left) = (zero, zero);
         for j in 0..n {
+            // area-weighted fluxes A Q (A = 1 planar: exactly the unweighted scheme)
             let (qu_right, ql_right) = if j + 1 < n {
-                self.face_values(y, j)
+                let (a, b) = self.face_values(y, j);
+                (a.scale(g.face_area[j]), b.scale(g.face_area[j]))
             } else {
                 (zero, zero)
             };
-            dydt[2 * j] = -(qu_right - qu_left).scale(inv_dx);
-            dydt[2 * j + 1] = -(ql_right - ql_left).scale(inv_dx);
+            dydt[2 * j] = -(qu_right - qu_left).scale(g.inv_volume[j]);
+            dydt[2 * j + 1] = -(ql_right - ql_left).scale(g.inv_volume[j]);
             qu_left = qu_right;
             ql_left = ql_right;
         }
     }
 
-    /// Fluxes at every face, `N + 1` values per layer including the zero end faces
-    /// (diagnostics and tests).
+    /// Fluxes `Q` (not weighted by the face area) at every face, `N + 1` values per layer
+    /// including the zero end faces (diagnostics and tests).
     pub fn fluxes(&self, y: &[f64]) -> (Vec<f64>, Vec<f64>) {
         let n = self.cells();
         let mut qu = vec![0.0; n + 1];
@@ -165,7 +170,7 @@ impl OdeSystem for TwoLayerModel {
     fn jacobian_inplace(&self, y: &[f64], values: &mut [f64]) {
         values.iter_mut().for_each(|v| *v = 0.0);
         let n = self.cells();
-        let inv_dx = 1.0 / self.grid.dx;
+        let g = &self.grid;
         for j in 0..n - 1 {
             let mut w = [Dual::<STENCIL>::var(0.0, 0); STENCIL];
             let mut cols = [0usize; STENCIL];
@@ -178,13 +183,14 @@ impl OdeSystem for TwoLayerModel {
                 }
             }
             let (qu, ql) = face_flux(&self.flux, &w);
-            // Q_{j+½} leaves cell j and enters cell j+1
+            // A Q_{j+½} leaves cell j and enters cell j+1
+            let (out, inn) = (g.inv_volume[j], g.inv_volume[j + 1]);
             for (slot, &col) in cols.iter().enumerate() {
                 for (comp, q) in [(0, &qu), (1, &ql)] {
-                    let d = q.d[slot] * inv_dx;
+                    let d = q.d[slot] * g.face_area[j];
                     if d != 0.0 {
-                        values[self.position(2 * j + comp, col)] -= d;
-                        values[self.position(2 * (j + 1) + comp, col)] += d;
+                        values[self.position(2 * j + comp, col)] -= d * out;
+                        values[self.position(2 * (j + 1) + comp, col)] += d * inn;
                     }
                 }
             }

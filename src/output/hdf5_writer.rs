@@ -12,6 +12,7 @@ use super::attrs::{set_scalar_attr, set_str_attr};
 use super::layout::{self, append_value, STATE};
 use super::trajectory::Trajectory;
 use super::{checkpoint_slots, DiagnosticSpec, H5Context, OutputError};
+use crate::model::grid::Geometry;
 
 /// What a new run file holds.
 #[derive(Debug, Clone, Copy)]
@@ -24,8 +25,10 @@ pub struct RunFileSpec<'a> {
     pub scene_toml: &'a str,
     /// One line saying what the file holds (root attribute `title`).
     pub title: &'a str,
-    /// Cell centres (N of them, N ≥ 1).
+    /// Cell centres (N of them, N ≥ 1): `x`, or the radii `r` of an axisymmetric run.
     pub x: &'a [f64],
+    /// Planar or axisymmetric: the attribute `geometry` of `/grid`.
+    pub geometry: Geometry,
     /// Cell width.
     pub dx: f64,
     /// Store `h_u` and `h_l` at every output time under `/trajectory`.
@@ -136,6 +139,8 @@ impl RunWriter {
 
         // Grid.
         let grid = file.create_group("grid").ctx(path, "cannot create /grid")?;
+        set_str_attr(&grid, "geometry", spec.geometry.name())
+            .ctx(path, "cannot write attribute geometry of /grid")?;
         let x = layout::x_coordinate(&grid, spec.x).ctx(path, "cannot write /grid/x")?;
         set_scalar_attr(&x, "dx", &spec.dx).ctx(path, "cannot write attribute dx of /grid/x")?;
 

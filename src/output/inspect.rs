@@ -107,8 +107,8 @@ impl RunFile {
 
         require(&file, path, "grid")?;
         let x_ds = file.dataset("grid/x").ctx(path, "cannot open /grid/x")?;
-        let x = x_ds.read_raw::<f64>().ctx(path, "cannot read /grid/x")?;
-        let dx = read_f64_attr(&x_ds, "dx").ctx(path, "cannot read attribute dx of /grid/x")?;
+        let x = x_ds.read_raw::<f64>().ctx(path, "cannot read the grid")?;
+        let dx = read_f64_attr(&x_ds, "dx").ctx(path, "cannot read attribute dx of the grid")?;
 
         require(&file, path, "diagnostics")?;
         let diag = file

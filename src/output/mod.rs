@@ -11,6 +11,7 @@
 //! | path | dims | contents |
 //! | --- | --- | --- |
 //! | `/` attributes | | `levee_version`, `created` (ISO 8601 UTC), `scene` (TOML), `status`, CF `Conventions`, `title`, `history` (one line per command that wrote the file), extra warnings |
+//! | `/grid` attributes | | `geometry`: `planar` or `axisymmetric` (then `x` holds radii) |
 //! | `/grid/x` | (x) | cell centres; attribute `dx` |
 //! | `/diagnostics/t` | (t) | output times (always present) |
 //! | `/diagnostics/<name>` | (t) | one per diagnostic, in the order given at creation |

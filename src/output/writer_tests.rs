@@ -73,6 +73,7 @@ pub(crate) fn spec<'a>(
         scene_toml: SCENE,
         title: "test run",
         x: &X,
+        geometry: crate::model::grid::Geometry::Planar,
         dx: 0.5,
         trajectory,
         diagnostics,

@@ -46,7 +46,7 @@ impl Setup {
         scene
             .validate()
             .map_err(|e| RunError::Input(e.to_string()))?;
-        let grid = Grid::new(scene.domain.half_width, scene.cells());
+        let grid = scene.grid();
         let deposit = scene.deposit.initial().map_err(RunError::Input)?;
         let initial = initial_state(
             &grid,

@@ -129,7 +129,7 @@ impl FileObserver<'_> {
         self.writer.write_final_state(t, &h_u, &h_l)?;
         if self.edge.is_none() {
             let p = self.setup.diagnostic_params(self.scene);
-            self.edge = edge_warning(&h_u, &h_l, &p).map(|w| (t, w));
+            self.edge = edge_warning(&h_u, &h_l, &p, self.setup.grid.geometry).map(|w| (t, w));
         }
         self.max_h_l.push((t, d.max_h_l));
         self.last = d;
@@ -205,6 +205,7 @@ pub fn run_scene_from(
                 scene.name
             ),
             x: &setup.grid.x,
+            geometry: setup.grid.geometry,
             dx: setup.grid.dx,
             trajectory: scene.output.trajectory,
             diagnostics: &names,

@@ -228,14 +228,17 @@ pub const KEYS: &[Key] = &[
         Range::Rule("the path of a readable CSV file of rows `x, h_u`"), "",
         "CSV file of the initial deposit thickness against x; overrides shape, height, half_width and centre. A relative path is resolved against the scene file's directory.",
         |_| Value::Other),
+    key!("domain", "geometry", Some("\"planar\""), Range::OneOf(&["planar", "axisymmetric"]),
+        "\"planar\" (the model on a line, x in [-X, X]) or \"axisymmetric\" (the same model on a radius, r in [0, X], with a symmetry condition on the axis: the deposit is a solid of revolution about r = 0, triangle a cone, quartic a quartic of revolution, with deposit.centre = 0; volumes are 2 pi int h r dr, dx = X / N, and symmetric and mirror do not apply).",
+        |_| Value::Other),
     key!("domain", "half_width", Some("10.0"), Range::Positive,
-        "Half-width X of the domain [-X, X]; zero-gradient ends.",
+        "Half-width X of the domain [-X, X] (its radius when axisymmetric); zero-gradient ends.",
         |s| Value::Num(s.domain.half_width)),
     key!("domain", "cells", None, "5000", Range::IntIn(super::MIN_CELLS, super::MAX_CELLS),
         ", even when domain.symmetric = true", "Number of grid cells N.",
         |s| s.domain.cells.map_or(Value::Unset, Value::Int)),
     key!("domain", "dx", Some("0.008"), "", Range::Positive,
-        " giving 2 * domain.half_width / dx cells in [8, 10000000]",
+        " giving 2 * domain.half_width / dx cells in [8, 10000000] (domain.half_width / dx when axisymmetric)",
         "Grid spacing: 0.008 (N = 2500) is the finest grid on which the default scene reaches t = 1e5 in about a minute; the paper's 0.004 (Appendix A) is data/scenes/figure2-paper.toml.",
         |s| s.domain.dx.map_or(Value::Unset, Value::Num)),
     key!("domain", "symmetric", Some("true"), Range::Bool,
@@ -482,6 +485,7 @@ impl Default for Deposit {
 impl Default for Domain {
     fn default() -> Self {
         Domain {
+            geometry: key_default("domain.geometry"),
             half_width: key_default("domain.half_width"),
             cells: None,
             dx: Some(key_default("domain.dx")),

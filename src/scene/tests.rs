@@ -66,6 +66,7 @@ fn to_toml_round_trips() {
     s.deposit.shape = Shape::Quartic;
     s.deposit.centre = -0.5;
     s.domain = Domain {
+        geometry: crate::model::grid::Geometry::Planar,
         half_width: 5.0,
         cells: Some(1000),
         dx: None,

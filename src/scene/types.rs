@@ -7,6 +7,7 @@ use std::path::PathBuf;
 
 use serde::{Deserialize, Deserializer, Serialize};
 
+use crate::model::grid::{Geometry, Grid};
 pub use crate::model::initial::Shape;
 use crate::model::initial::{InitialDeposit, Mound, Profile};
 
@@ -94,7 +95,9 @@ pub struct Deposit {
 }
 
 /// `[domain]`: the computational domain `[-half_width, half_width]` and its
-/// uniform grid of `N` cells of width `dx = 2 half_width / N`.
+/// uniform grid of `N` cells of width `dx = 2 half_width / N`; or, with
+/// `geometry = "axisymmetric"`, the radius `[0, half_width]` and `N` annuli of
+/// width `dx = half_width / N`.
 ///
 /// Give the grid by `cells` or by `dx`. A scene that sets only `cells` gets
 /// exactly that many cells (the default `dx` is then dropped); one that sets
@@ -103,7 +106,9 @@ pub struct Deposit {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(from = "DomainToml")]
 pub struct Domain {
-    /// Half-width `X` of the domain `[-X, X]` (zero-gradient ends).
+    /// `Planar` (the model on a line) or `Axisymmetric` (on a radius, symmetry on the axis).
+    pub geometry: Geometry,
+    /// Half-width `X` of the domain `[-X, X]` (zero-gradient ends); the radius on annuli.
     pub half_width: f64,
     /// Number of grid cells `N`.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -218,11 +223,30 @@ impl Deposit {
 #[derive(Deserialize, Default)]
 #[serde(deny_unknown_fields, default)]
 struct DomainToml {
+    geometry: Option<Geometry>,
     half_width: Option<Num>,
     cells: Option<usize>,
     dx: Option<Num>,
     symmetric: Option<bool>,
     mirror: Option<bool>,
+}
+
+impl Domain {
+    /// Length covered by the grid: `2X` on a line, `X` on a radius.
+    pub fn span(&self) -> f64 {
+        match self.geometry {
+            Geometry::Planar => 2.0 * self.half_width,
+            Geometry::Axisymmetric => self.half_width,
+        }
+    }
+
+    /// Position of the first face: `−X`, or the axis `0`.
+    pub fn start(&self) -> f64 {
+        match self.geometry {
+            Geometry::Planar => -self.half_width,
+            Geometry::Axisymmetric => 0.0,
+        }
+    }
 }
 
 impl From<DomainToml> for Domain {
@@ -234,6 +258,7 @@ impl From<DomainToml> for Domain {
             (None, None) => default.dx,
         };
         Domain {
+            geometry: raw.geometry.unwrap_or(default.geometry),
             half_width: raw.half_width.map_or(default.half_width, |n| n.0),
             cells: raw.cells,
             dx,
@@ -282,21 +307,27 @@ fn de_f64_vec<'de, D: Deserializer<'de>>(deserializer: D) -> Result<Vec<f64>, D:
 
 impl Scene {
     /// Resolved number of grid cells: `domain.cells` if given, otherwise
-    /// `round(2 X / dx)` (with the default `dx` if neither is set).
+    /// `round(2 X / dx)` (`round(X / dx)` when axisymmetric; with the default
+    /// `dx` if neither is set).
     pub fn cells(&self) -> usize {
         match (self.domain.cells, self.domain.dx) {
             (Some(n), _) => n,
             (None, dx) => {
                 let dx = dx.or(Domain::default().dx).unwrap_or(f64::NAN);
                 // Saturating float-to-int cast: never panics.
-                (2.0 * self.domain.half_width / dx).round() as usize
+                (self.domain.span() / dx).round() as usize
             }
         }
     }
 
-    /// Resolved grid spacing `2 X / N`.
+    /// Resolved grid spacing `2 X / N` (`X / N` when axisymmetric).
     pub fn dx(&self) -> f64 {
-        2.0 * self.domain.half_width / self.cells() as f64
+        self.domain.span() / self.cells() as f64
+    }
+
+    /// The whole-domain grid of the scene, in its geometry.
+    pub fn grid(&self) -> Grid {
+        Grid::of(self.domain.geometry, self.domain.half_width, self.cells())
     }
 
     /// The times at which the state is saved: the union of `output.times`,

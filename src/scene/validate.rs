@@ -5,6 +5,7 @@ use std::path::Path;
 
 use super::keys::check_ranges;
 use super::load::{invalid, SceneError};
+use crate::model::grid::Geometry;
 use crate::model::initial::Profile;
 
 use super::types::{Scene, MAX_CELLS, MAX_LOG_OUTPUT_TIMES, MIN_CELLS, REL_TOL};
@@ -20,6 +21,7 @@ impl Scene {
                 .map_err(|(field, value, reason)| invalid(&field, value, reason))?;
         }
         self.check_grid()?;
+        self.check_axisymmetric()?;
         self.check_mirror()?;
         self.check_deposit()?;
         self.check_output_times()
@@ -29,10 +31,16 @@ impl Scene {
     /// consistent if both are given.
     fn check_grid(&self) -> Result<(), SceneError> {
         let d = &self.domain;
-        let even_note = if d.symmetric {
+        let axisym = d.geometry == Geometry::Axisymmetric;
+        let even_note = if d.symmetric && !axisym {
             " and even (domain.symmetric = true)"
         } else {
             ""
+        };
+        let span_text = if axisym {
+            "domain.half_width"
+        } else {
+            "2 * domain.half_width"
         };
         match (d.cells, d.dx) {
             (None, None) => {
@@ -43,7 +51,7 @@ impl Scene {
                 ))
             }
             (Some(n), dx) => {
-                if !(MIN_CELLS..=MAX_CELLS).contains(&n) || (d.symmetric && n % 2 != 0) {
+                if !(MIN_CELLS..=MAX_CELLS).contains(&n) || (!even_note.is_empty() && n % 2 != 0) {
                     return Err(invalid(
                         "domain.cells",
                         n,
@@ -51,14 +59,14 @@ impl Scene {
                     ));
                 }
                 if let Some(dx) = dx {
-                    let implied = 2.0 * d.half_width / n as f64;
+                    let implied = d.span() / n as f64;
                     if (implied - dx).abs() > REL_TOL * dx {
                         return Err(invalid(
                             "domain.dx",
                             dx,
                             format!(
-                                "disagrees with domain.cells = {n}, which gives dx = 2 * \
-                                 domain.half_width / domain.cells = {implied}; give only one \
+                                "disagrees with domain.cells = {n}, which gives dx = \
+                                 {span_text} / domain.cells = {implied}; give only one \
                                  of domain.cells and domain.dx, or consistent values"
                             ),
                         ));
@@ -66,19 +74,43 @@ impl Scene {
                 }
             }
             (None, Some(dx)) => {
-                let n = (2.0 * d.half_width / dx).round();
+                let n = (d.span() / dx).round();
                 let in_range = n >= MIN_CELLS as f64 && n <= MAX_CELLS as f64;
-                if !in_range || (d.symmetric && n % 2.0 != 0.0) {
+                if !in_range || (!even_note.is_empty() && n % 2.0 != 0.0) {
                     return Err(invalid(
                         "domain.dx",
                         dx,
                         format!(
-                            "gives round(2 * domain.half_width / domain.dx) = {n} cells, which \
+                            "gives round({span_text} / domain.dx) = {n} cells, which \
                              must be in [{MIN_CELLS}, {MAX_CELLS}]{even_note}"
                         ),
                     ));
                 }
             }
+        }
+        Ok(())
+    }
+
+    /// On a radius the axis is the mirror and the deposit sits on it.
+    fn check_axisymmetric(&self) -> Result<(), SceneError> {
+        if self.domain.geometry != Geometry::Axisymmetric {
+            return Ok(());
+        }
+        if self.domain.mirror {
+            return Err(invalid(
+                "domain.mirror",
+                "true",
+                "must be false with domain.geometry = \"axisymmetric\" (the axis is already \
+                 the mirror: the grid covers r in [0, domain.half_width] only)",
+            ));
+        }
+        if self.deposit.centre != 0.0 {
+            return Err(invalid(
+                "deposit.centre",
+                self.deposit.centre,
+                "must be 0 with domain.geometry = \"axisymmetric\" (the deposit is a radial \
+                 profile about the axis r = 0)",
+            ));
         }
         Ok(())
     }
@@ -132,12 +164,13 @@ impl Scene {
                 // The deposit must cover at least one cell centre, or it has no
                 // volume on the grid.
                 let n = self.cells();
-                let dx = 2.0 * d.half_width / n as f64;
-                let j = ((dep.centre + d.half_width) / dx).floor();
+                let dx = self.dx();
+                let start = d.start();
+                let j = ((dep.centre - start) / dx).floor();
                 let nearest = [j - 1.0, j, j + 1.0]
                     .iter()
                     .filter(|&&k| k >= 0.0 && k < n as f64)
-                    .map(|&k| (-d.half_width + (k + 0.5) * dx - dep.centre).abs())
+                    .map(|&k| (start + (k + 0.5) * dx - dep.centre).abs())
                     .fold(f64::INFINITY, f64::min);
                 if !(nearest < dep.half_width) {
                     return Err(invalid(
@@ -212,15 +245,13 @@ impl Scene {
                 ))
             }
         };
-        let n = self.cells();
-        let x_half = self.domain.half_width;
-        let dx = 2.0 * x_half / n as f64;
-        let any = (0..n).any(|j| profile.eval(-x_half + (j as f64 + 0.5) * dx) > 0.0);
+        let any = self.grid().x.iter().any(|&x| profile.eval(x) > 0.0);
         if !any {
             return fail(format!(
                 "the profile is zero at every cell centre of the domain ({}, {}): the deposit \
                  must have a positive thickness somewhere inside the domain",
-                -x_half, x_half
+                self.domain.start(),
+                self.domain.half_width
             ));
         }
         Ok(())

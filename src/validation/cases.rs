@@ -5,15 +5,23 @@
 use toml::{Table, Value};
 
 /// The case files, embedded (name, text).
-pub const CASE_FILES: [(&str, &str); 8] = [
+pub const CASE_FILES: [(&str, &str); 10] = [
     (
         "huppert",
         include_str!("../../validation/cases/huppert.toml"),
+    ),
+    (
+        "huppert_axisym",
+        include_str!("../../validation/cases/huppert_axisym.toml"),
     ),
     ("stage1", include_str!("../../validation/cases/stage1.toml")),
     (
         "conservation",
         include_str!("../../validation/cases/conservation.toml"),
+    ),
+    (
+        "conservation_axisym",
+        include_str!("../../validation/cases/conservation_axisym.toml"),
     ),
     (
         "symmetry",
@@ -176,6 +184,22 @@ impl Case {
             .and_then(|a| a.iter().map(as_f64).collect::<Option<Vec<f64>>>())
             .ok_or(format!(
                 "case {}: params.{key} (array of numbers) missing",
+                self.name
+            ))
+    }
+
+    /// An array of strings; a missing key is an error.
+    pub fn strs(&self, key: &str) -> Result<Vec<String>, String> {
+        self.params
+            .get(key)
+            .and_then(Value::as_array)
+            .and_then(|a| {
+                a.iter()
+                    .map(|v| v.as_str().map(String::from))
+                    .collect::<Option<Vec<String>>>()
+            })
+            .ok_or(format!(
+                "case {}: params.{key} (array of strings) missing",
                 self.name
             ))
     }

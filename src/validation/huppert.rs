@@ -1,4 +1,5 @@
-//! Case 1: the similarity solution of Huppert (1982) for a viscous current on a rigid bed.
+//! Case 1: the similarity solutions of Huppert (1982) for a viscous current on a rigid bed,
+//! planar and axisymmetric.
 //!
 //! Where the bed never yields (|∂H/∂x| < μ_s everywhere) the granular layer stays flat and
 //! the liquid obeys `h_t = α (h³ h_x)_x` (flux `−α h_u³ ∂H/∂x`, eq. 2.12 with F = 0). With
@@ -12,11 +13,19 @@
 //! `F³ = (3/10)(η_f² − η²)`. Volume fixes `η_f = [(3/10)^{1/3} B]^{−3/5} ≈ 0.9313`, with
 //! `B = ∫_{−1}^{1} (1 − u²)^{1/3} du = B(1/2, 4/3) ≈ 1.6826`; the front is
 //! `x_f = η_f (α V³ t)^{1/5}`.
+//!
+//! On a radius, `h_t = (α/r)(r h³ h_r)_r` with `2π ∫ h r dr = V`: `h = (V/(α t))^{1/4} F(η)`,
+//! `η = r / (α V³ t)^{1/8}`, gives `(ηF³F')' = −(η²F)'/8`, so `F²F' = −η/8` and
+//! `F³ = (3/16)(η_N² − η²)`; volume fixes `2π (3/16)^{1/3} (3/8) η_N^{8/3} = 1`,
+//! `η_N = [(4/(3π)) (16/3)^{1/3}]^{3/8} ≈ 0.8942` — Huppert's (1982, eq. 3.11) constant
+//! 0.894 of `r_N = 0.894 (g q³ t / 3ν)^{1/8}` (his `g/3ν` is our `α`, his `q` our `V`): the
+//! front `r_N = η_N (α V³ t)^{1/8}` and the profile `h ∝ (1 − (r/r_N)²)^{1/3}`.
 
 use super::cases::Case;
 use super::common::{scene_with, solve_setup};
 use super::plots::Plot;
 use super::report::{CaseResult, Table, Val};
+use crate::model::grid::Geometry;
 use crate::model::TwoLayerModel;
 use crate::run::Setup;
 use levee_solvers::{Bdf, BdfSettings};
@@ -36,26 +45,58 @@ pub fn beta_integral() -> f64 {
     s * h / 3.0
 }
 
-/// The similarity solution of volume `volume` for viscosity ratio `alpha`.
+/// The similarity solution of volume `volume` for viscosity ratio `alpha`, on a line or a
+/// radius.
 #[derive(Debug, Clone, Copy)]
 pub struct Huppert {
     pub volume: f64,
     pub alpha: f64,
-    /// `η_f`.
+    pub geometry: Geometry,
+    /// `η_f` (planar) or `η_N` (axisymmetric).
     pub eta_f: f64,
 }
 
 impl Huppert {
+    /// The planar solution.
     pub fn new(volume: f64, alpha: f64) -> Self {
-        let eta_f = (0.3f64.cbrt() * beta_integral()).powf(-0.6);
+        Self::in_geometry(volume, alpha, Geometry::Planar)
+    }
+
+    /// The solution in `geometry`.
+    pub fn in_geometry(volume: f64, alpha: f64, geometry: Geometry) -> Self {
+        let eta_f = match geometry {
+            Geometry::Planar => (0.3f64.cbrt() * beta_integral()).powf(-0.6),
+            Geometry::Axisymmetric => {
+                (4.0 / (3.0 * std::f64::consts::PI) * (16.0f64 / 3.0).cbrt()).powf(0.375)
+            }
+        };
         Huppert {
             volume,
             alpha,
+            geometry,
             eta_f,
         }
     }
+    /// `c³` of `F³ = c³ (η_f² − η²)`.
+    fn c3(&self) -> f64 {
+        match self.geometry {
+            Geometry::Planar => 0.3,
+            Geometry::Axisymmetric => 3.0 / 16.0,
+        }
+    }
     fn length(&self, t: f64) -> f64 {
-        (self.alpha * self.volume.powi(3) * t).powf(0.2)
+        let e = match self.geometry {
+            Geometry::Planar => 0.2,
+            Geometry::Axisymmetric => 0.125,
+        };
+        (self.alpha * self.volume.powi(3) * t).powf(e)
+    }
+    /// Thickness scale `h / F`.
+    fn scale(&self, t: f64) -> f64 {
+        match self.geometry {
+            Geometry::Planar => (self.volume * self.volume / (self.alpha * t)).powf(0.2),
+            Geometry::Axisymmetric => (self.volume / (self.alpha * t)).powf(0.25),
+        }
     }
     /// Front position at time `t`.
     pub fn front(&self, t: f64) -> f64 {
@@ -64,24 +105,24 @@ impl Huppert {
     /// Thickness at `x`, `t`.
     pub fn h(&self, x: f64, t: f64) -> f64 {
         let eta = x / self.length(t);
-        let scale = (self.volume * self.volume / (self.alpha * t)).powf(0.2);
-        scale * 0.3f64.cbrt() * (self.eta_f * self.eta_f - eta * eta).max(0.0).cbrt()
+        let f3 = self.c3() * (self.eta_f * self.eta_f - eta * eta).max(0.0);
+        self.scale(t) * f3.cbrt()
     }
     /// Where the thickness equals `theta` (> 0, below the centre height), `x > 0`.
     pub fn position_of(&self, theta: f64, t: f64) -> f64 {
-        let scale = (self.volume * self.volume / (self.alpha * t)).powf(0.2);
-        let f3 = (theta / scale).powi(3) / 0.3;
+        let f3 = (theta / self.scale(t)).powi(3) / self.c3();
         (self.eta_f * self.eta_f - f3).max(0.0).sqrt() * self.length(t)
     }
-    /// Cell averages on cells centred at `x` of width `dx` (16-point midpoint rule).
+    /// Cell averages on cells centred at `x` of width `dx` (16-point midpoint rule; on a
+    /// radius weighted by `r`, the average over the annulus).
     pub fn cell_averages(&self, x: &[f64], dx: f64, t: f64) -> Vec<f64> {
         let m = 16;
         x.iter()
             .map(|&xc| {
-                (0..m)
-                    .map(|k| self.h(xc - 0.5 * dx + (k as f64 + 0.5) * dx / m as f64, t))
-                    .sum::<f64>()
-                    / m as f64
+                let pts = (0..m).map(|k| xc - 0.5 * dx + (k as f64 + 0.5) * dx / m as f64);
+                let w = |p: f64| self.geometry.face_area(p);
+                let num: f64 = pts.clone().map(|p| w(p) * self.h(p, t)).sum();
+                num / pts.map(w).sum::<f64>()
             })
             .collect()
     }
@@ -108,8 +149,10 @@ pub fn run(case: &Case) -> Result<CaseResult, String> {
     let theta = case.f64("front_threshold")?;
     let rtol = case.f64("rtol")?;
     let mut res = CaseResult::new(case);
+    // tables and plots are named after the case (`huppert`, `huppert_axisym`)
+    let name = case.name.as_str();
     let mut table = Table::new(
-        "huppert",
+        name,
         &[
             "dx",
             "t",
@@ -124,8 +167,9 @@ pub fn run(case: &Case) -> Result<CaseResult, String> {
         ],
     );
     let mut finals: Vec<(f64, f64, f64)> = vec![];
+    let mut geometry = Geometry::Planar;
     let mut profile_plot = Plot::new(
-        "huppert_profile.png",
+        &format!("{name}_profile.png"),
         "Huppert similarity solution: h_u - film at the last time",
         "x",
         "h",
@@ -138,7 +182,9 @@ pub fn run(case: &Case) -> Result<CaseResult, String> {
         let mut setup = Setup::new(&scene).map_err(|e| e.to_string())?;
         let alpha = scene.physics.alpha;
         let film = scene.regularisation.film;
-        let exact = Huppert::new(volume, alpha);
+        geometry = scene.domain.geometry;
+        profile_plot.xlabel = geometry.coordinate().into();
+        let exact = Huppert::in_geometry(volume, alpha, geometry);
         let grid = setup.model.grid.clone();
         let dep = exact.cell_averages(&grid.x, grid.dx, t0);
         setup.initial.deposit_volume = grid.integrate(&dep);
@@ -158,12 +204,17 @@ pub fn run(case: &Case) -> Result<CaseResult, String> {
             let (h_u, h_l) = TwoLayerModel::unpack(&solved.states[k]);
             let h: Vec<f64> = h_u.iter().map(|v| v - film).collect();
             let ex = exact.cell_averages(&grid.x, grid.dx, t);
-            let l1 = h.iter().zip(&ex).map(|(a, b)| (a - b).abs()).sum::<f64>() * grid.dx / volume;
+            let diff: Vec<f64> = h.iter().zip(&ex).map(|(a, b)| (a - b).abs()).collect();
+            let l1 = grid.integrate(&diff) / volume;
             let right = crossing(&grid.x, &h, theta);
-            let rev_x: Vec<f64> = grid.x.iter().rev().map(|x| -x).collect();
-            let rev_h: Vec<f64> = h.iter().rev().copied().collect();
-            let left = crossing(&rev_x, &rev_h, theta);
-            let front = 0.5 * (right + left);
+            let front = match exact.geometry {
+                Geometry::Planar => {
+                    let rev_x: Vec<f64> = grid.x.iter().rev().map(|x| -x).collect();
+                    let rev_h: Vec<f64> = h.iter().rev().copied().collect();
+                    0.5 * (right + crossing(&rev_x, &rev_h, theta))
+                }
+                Geometry::Axisymmetric => right,
+            };
             let front_ex = exact.position_of(theta, t);
             let hh: Vec<f64> = h_u.iter().zip(&h_l).map(|(a, b)| a + b).collect();
             let slope = hh
@@ -207,18 +258,30 @@ pub fn run(case: &Case) -> Result<CaseResult, String> {
             }
         }
     }
-    let exact = Huppert::new(volume, 1.0);
-    res.note(&format!(
-        "Exact solution: h = (V²/(α t))^(1/5) (3/10)^(1/3) (η_f² − η²)^(1/3), η = x/(α V³ t)^(1/5), \
-         η_f = [(3/10)^(1/3) B(1/2,4/3)]^(−3/5) = {:.6} (B = {:.6}); x_f = η_f (α V³ t)^(1/5). \
-         Started from the exact cell averages at t0 = {t0} (V = {volume}); compared at t = {exact_t}. \
-         Error: L1 of (h_u − film − exact cell average) over V; front: position where h − film = {theta}, \
-         both sides averaged, relative to the exact position.",
-        exact.eta_f,
-        beta_integral()
-    ));
+    let exact = Huppert::in_geometry(volume, 1.0, geometry);
+    res.note(&match geometry {
+        Geometry::Planar => format!(
+            "Exact solution: h = (V²/(α t))^(1/5) (3/10)^(1/3) (η_f² − η²)^(1/3), η = x/(α V³ t)^(1/5), \
+             η_f = [(3/10)^(1/3) B(1/2,4/3)]^(−3/5) = {:.6} (B = {:.6}); x_f = η_f (α V³ t)^(1/5). \
+             Started from the exact cell averages at t0 = {t0} (V = {volume}); compared at t = {exact_t}. \
+             Error: L1 of (h_u − film − exact cell average) over V; front: position where h − film = {theta}, \
+             both sides averaged, relative to the exact position.",
+            exact.eta_f,
+            beta_integral()
+        ),
+        Geometry::Axisymmetric => format!(
+            "Axisymmetric (annuli on r in [0, X], `{}`): h = (V/(α t))^(1/4) (3/16)^(1/3) (η_N² − η²)^(1/3), \
+             η = r/(α V³ t)^(1/8), η_N = [(4/(3π)) (16/3)^(1/3)]^(3/8) = {:.6} (Huppert 1982: 0.894); \
+             r_N = η_N (α V³ t)^(1/8), V = 2π ∫ h r dr. Started from the exact annulus averages at t0 = {t0} \
+             (V = {volume}); compared at t = {exact_t}. Error: L1 of (h_u − film − exact average) \
+             weighted by 2π r dr, over V; front: radius where h − film = {theta}, relative to the exact radius.",
+            case.set.join(" "),
+            exact.eta_f
+        ),
+    });
+    res.metric("eta_front", exact.eta_f);
     let mut order_table = Table::new(
-        "huppert_order",
+        &format!("{name}_order"),
         &["dx_coarse", "dx_fine", "order_L1", "order_front"],
     );
     for w in finals.windows(2) {
@@ -235,6 +298,10 @@ pub fn run(case: &Case) -> Result<CaseResult, String> {
         res.metric(
             "order_l1_finest_pair",
             (finals[n - 2].1 / finals[n - 1].1).log2(),
+        );
+        res.metric(
+            "order_front_finest_pair",
+            (finals[n - 2].2 / finals[n - 1].2).log2(),
         );
         let order_all = (finals[0].1 / finals[n - 1].1).log2() / (n - 1) as f64;
         res.metric("order_l1_mean", order_all);
@@ -269,6 +336,39 @@ mod tests {
         let ht = (e.h(x, t + dt) - e.h(x, t - dt)) / (2.0 * dt);
         let q = |x: f64| e.h(x, t).powi(3) * (e.h(x + d, t) - e.h(x - d, t)) / (2.0 * d);
         let rhs = 2.0 * (q(x + d) - q(x - d)) / (2.0 * d);
+        assert!(
+            (ht - rhs).abs() < 1e-4 * ht.abs().max(1e-3),
+            "{ht} vs {rhs}"
+        );
+    }
+
+    #[test]
+    fn axisymmetric_solution_has_its_volume_front_and_equation() {
+        let e = Huppert::in_geometry(1.3, 0.7, Geometry::Axisymmetric);
+        // Huppert (1982): r_N = 0.894 (g q³ t / 3ν)^{1/8}
+        assert!((e.eta_f - 0.894).abs() < 5e-4, "{}", e.eta_f);
+        let t = 2.0;
+        let rn = e.front(t);
+        let n = 20000;
+        let dr = rn / n as f64;
+        let v: f64 = (0..n)
+            .map(|k| {
+                let r = (k as f64 + 0.5) * dr;
+                2.0 * std::f64::consts::PI * r * e.h(r, t) * dr
+            })
+            .sum();
+        assert!((v - 1.3).abs() < 1e-4, "volume {v}");
+        assert_eq!(e.h(1.0001 * rn, t), 0.0);
+        // profile (1 − (r/r_N)²)^{1/3}
+        let ratio = e.h(0.6 * rn, t) / e.h(0.0, t);
+        assert!((ratio - (1.0f64 - 0.36).cbrt()).abs() < 1e-12);
+        let r = e.position_of(0.05, t);
+        assert!((e.h(r, t) - 0.05).abs() < 1e-12);
+        // residual of h_t = (α/r) (r h³ h_r)_r
+        let (r, dt, d) = (0.4 * rn, 1e-4, 1e-3);
+        let ht = (e.h(r, t + dt) - e.h(r, t - dt)) / (2.0 * dt);
+        let q = |r: f64| r * e.h(r, t).powi(3) * (e.h(r + d, t) - e.h(r - d, t)) / (2.0 * d);
+        let rhs = 0.7 * (q(r + d) - q(r - d)) / (2.0 * d) / r;
         assert!(
             (ht - rhs).abs() < 1e-4 * ht.abs().max(1e-3),
             "{ht} vs {rhs}"

@@ -22,7 +22,9 @@ fn untie(y: &mut [f64]) {
 
 /// Worst relative column error (max over rows of |J − J_FD| / max |J_col|) of the analytic
 /// Jacobian against central differences of the right-hand side evaluated in double-double
-/// arithmetic ([`super::double_double`]), step `1e-12 max(|y_j|, 1e-5)`.
+/// arithmetic ([`super::double_double`]), step `1e-12 max(|y_j|, 1e-3)`: the floor keeps
+/// the oracle's round-off (`~1e-32 |f| / h`) small in film columns next to a fast-flowing
+/// deposit (with a floor at the film, 1e-5, it reached 1e-9 there on annuli, growing as 1/h).
 pub fn jacobian_dd_error(m: &TwoLayerModel, y: &[f64]) -> f64 {
     use super::double_double::DoubleDouble as Dd;
     let n = m.len();
@@ -42,7 +44,7 @@ pub fn jacobian_dd_error(m: &TwoLayerModel, y: &[f64]) -> f64 {
         if scale == 0.0 {
             continue;
         }
-        let h = 1e-12 * y[col].abs().max(1e-5);
+        let h = 1e-12 * y[col].abs().max(1e-3);
         yy[col] = base[col] + Dd::from(h);
         m.rhs_generic(&yy, &mut fp);
         yy[col] = base[col] - Dd::from(h);
@@ -149,10 +151,12 @@ pub fn jacobian_fd_error(m: &dyn OdeSystem, y: &[f64]) -> (f64, usize) {
 pub fn jacobian(case: &Case) -> Result<CaseResult, String> {
     let times = case.f64s("times")?;
     let deltas = case.f64s("deltas")?;
+    let geometries = case.strs("geometries")?;
     let mut res = CaseResult::new(case);
     let mut table = Table::new(
         "jacobian",
         &[
+            "geometry",
             "delta",
             "t",
             "unknowns",
@@ -161,8 +165,22 @@ pub fn jacobian(case: &Case) -> Result<CaseResult, String> {
             "worst_rel_error_double_double",
         ],
     );
-    for &delta in &deltas {
-        let scene = scene_for(case, &[format!("regularisation.delta={delta}")])?;
+    for (geometry, &delta) in geometries
+        .iter()
+        .flat_map(|g| deltas.iter().map(move |d| (g, d)))
+    {
+        let scene = scene_for(
+            case,
+            &[
+                format!("regularisation.delta={delta}"),
+                format!("domain.geometry=\"{geometry}\""),
+            ],
+        )?;
+        // planar metrics keep their names; other geometries are suffixed
+        let suffix = match geometry.as_str() {
+            "planar" => String::new(),
+            g => format!("_{g}"),
+        };
         let integ = integrator(&scene, scene.dx());
         let (setup, solved) = solve(&scene, integ.as_ref(), &times, 600.0)?;
         completed("jacobian", &solved)?;
@@ -183,6 +201,7 @@ pub fn jacobian(case: &Case) -> Result<CaseResult, String> {
             worst = worst.max(e);
             worst_dd = worst_dd.max(e_dd);
             table.row(vec![
+                Val::S(geometry.clone()),
                 Val::F(delta),
                 Val::F(t),
                 Val::I(y.len() as u64),
@@ -191,18 +210,22 @@ pub fn jacobian(case: &Case) -> Result<CaseResult, String> {
                 Val::F(e_dd),
             ]);
         }
-        res.metric(&format!("worst_rel_error_delta{delta:e}"), worst);
-        res.metric(&format!("worst_rel_error_dd_delta{delta:e}"), worst_dd);
+        res.metric(&format!("worst_rel_error_delta{delta:e}{suffix}"), worst);
+        res.metric(
+            &format!("worst_rel_error_dd_delta{delta:e}{suffix}"),
+            worst_dd,
+        );
     }
     res.note(&format!(
-        "Default scene with `{}`; states at t = 0 and along a BDF run, perturbed by a relative \
+        "Default scene with `{}`, in each geometry (the axisymmetric runs: the cone on r in \
+         [0, X], metrics suffixed `_axisymmetric`); states at t = 0 and along a BDF run, perturbed by a relative \
          1e-7 to leave exact minmod ties. Per column: max over rows of |J_analytic − J_FD| / \
          max |J_analytic|, J_FD = per entry the best over h = 10^-k max(|y|, 1e-8), k = 2…11, of \
          Richardson-extrapolated central differences, or of one-sided ones where central ones \
          miss (switching points). The f64 disagreement grows as δ shrinks: the yield transition \
          has curvature ∝ δ^(-1/2) and no f64 step resolves it. The last column settles it: \
          central differences of the right-hand side evaluated in double-double arithmetic \
-         (~32 digits, step 1e-12 max(|y|, 1e-5), truncation ~1e-12, round-off ~1e-20) agree \
+         (~32 digits, step 1e-12 max(|y|, 1e-3), truncation ~1e-12, round-off ≲1e-17) agree \
          with the analytic Jacobian to the level shown, so the f64 figures measure the finite \
          differences, not the Jacobian. `tests/jacobian_fd.rs` asserts both on synthetic states \
          (1e-6 in f64, 1e-9 in double-double, including δ = 1e-12).",

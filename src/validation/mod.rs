@@ -6,6 +6,7 @@
 //! [`report::write_report`] writes `REPORT.md`, a CSV of every table and the PNG plots.
 //! `tests/validation_fast.rs` runs the fast mode and fails if a bound is crossed.
 
+pub mod axisym;
 pub mod cases;
 pub mod common;
 pub mod converge;
@@ -195,7 +196,7 @@ pub fn summary_table(results: &[report::CaseResult]) -> String {
             .collect()
     };
     let mut s = String::from("## Summary\n\n| quantity | value |\n|---|---|\n");
-    let rows: [(&str, &str, &str); 12] = [
+    let rows: [(&str, &str, &str); 17] = [
         (
             "huppert",
             "l1_error_finest",
@@ -207,6 +208,21 @@ pub fn summary_table(results: &[report::CaseResult]) -> String {
             "Huppert: relative front error, finest grid",
         ),
         ("huppert", "order_l1", "Huppert: observed order (L1)"),
+        (
+            "huppert_axisym",
+            "l1_error_finest",
+            "Huppert axisymmetric: L1 profile error / V, finest grid",
+        ),
+        (
+            "huppert_axisym",
+            "front_error_finest",
+            "Huppert axisymmetric: relative front error, finest grid",
+        ),
+        (
+            "huppert_axisym",
+            "order_",
+            "Huppert axisymmetric: observed order",
+        ),
         (
             "stage1",
             "max_dev_mu",
@@ -223,6 +239,16 @@ pub fn summary_table(results: &[report::CaseResult]) -> String {
             "Conservation: max relative mass change",
         ),
         ("conservation", "min_h", "Positivity: minimum thickness"),
+        (
+            "conservation_axisym",
+            "mass_",
+            "Axisymmetric conservation: max relative volume change",
+        ),
+        (
+            "conservation_axisym",
+            "axis_slope",
+            "Axisymmetric: slope at r = dr over the largest slope",
+        ),
         (
             "symmetry",
             "max_asymmetry",

@@ -12,10 +12,12 @@ use crate::scene::Scene;
 use levee_solvers::{Integrator, Rk4};
 
 /// The suite's runs in report order, by case name (`conservation` also reports `symmetry`).
-pub const SUITE: [&str; 7] = [
+pub const SUITE: [&str; 9] = [
     "huppert",
+    "huppert_axisym",
     "stage1",
     "conservation",
+    "conservation_axisym",
     "jacobian",
     "bdf_vs_rk4",
     "grid",
@@ -26,9 +28,10 @@ pub const SUITE: [&str; 7] = [
 pub fn run_case(name: &str, mode: Mode) -> Result<Vec<CaseResult>, String> {
     let case = Case::load(name, mode)?;
     match name {
-        "huppert" => Ok(vec![huppert::run(&case)?]),
+        "huppert" | "huppert_axisym" => Ok(vec![huppert::run(&case)?]),
         "stage1" => Ok(vec![stage1(&case)?]),
         "conservation" => conservation_and_symmetry(&case, &Case::load("symmetry", mode)?),
+        "conservation_axisym" => Ok(vec![super::axisym::run(&case)?]),
         "jacobian" => Ok(vec![jacobian(&case)?]),
         "bdf_vs_rk4" => Ok(vec![bdf_vs_rk4(&case)?]),
         "grid" => Ok(vec![grid(&case)?]),
