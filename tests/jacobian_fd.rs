@@ -4,18 +4,28 @@
 #![allow(clippy::needless_range_loop)]
 
 use levee::model::grid::Grid;
-use levee::model::physics::flux::FluxParams;
+use levee::model::physics::flux::{FluxParams, LocalSpeed};
 use levee::model::physics::rheology::YieldFunction;
 use levee::model::TwoLayerModel;
 use levee::validation::jacobian::{jacobian_dd_error, jacobian_fd_error};
 use levee_solvers::OdeSystem;
 use rand::{Rng, SeedableRng};
 
-fn model(cells: usize, half_width: f64, mu_s: f64, alpha: f64) -> TwoLayerModel {
-    model_delta(cells, half_width, mu_s, alpha, 1e-9)
+/// Both local speeds of the KT flux: every check runs on each.
+const SPEEDS: [LocalSpeed; 2] = [LocalSpeed::PerLayer, LocalSpeed::Spectral];
+
+fn model(cells: usize, half_width: f64, mu_s: f64, alpha: f64, speed: LocalSpeed) -> TwoLayerModel {
+    model_delta(cells, half_width, mu_s, alpha, 1e-9, speed)
 }
 
-fn model_delta(cells: usize, half_width: f64, mu_s: f64, alpha: f64, delta: f64) -> TwoLayerModel {
+fn model_delta(
+    cells: usize,
+    half_width: f64,
+    mu_s: f64,
+    alpha: f64,
+    delta: f64,
+    local_speed: LocalSpeed,
+) -> TwoLayerModel {
     TwoLayerModel::new(
         Grid::new(half_width, cells),
         FluxParams {
@@ -23,6 +33,7 @@ fn model_delta(cells: usize, half_width: f64, mu_s: f64, alpha: f64, delta: f64)
             alpha,
             dx: 2.0 * half_width / cells as f64,
             limiter: Default::default(),
+            local_speed,
         },
     )
 }
@@ -93,8 +104,11 @@ fn check_pattern(m: &TwoLayerModel, y: &[f64]) {
 #[test]
 fn random_states() {
     let mut rng = rand::rngs::StdRng::seed_from_u64(7);
-    for &(mu_s, alpha) in &[(0.25, 1.0), (0.0, 1.0), (0.4, 10.0), (0.1, 0.04)] {
-        let m = model(24, 1.0, mu_s, alpha);
+    for (&(mu_s, alpha), speed) in [(0.25, 1.0), (0.0, 1.0), (0.4, 10.0), (0.1, 0.04)]
+        .iter()
+        .flat_map(|c| SPEEDS.map(|s| (c, s)))
+    {
+        let m = model(24, 1.0, mu_s, alpha, speed);
         for _ in 0..3 {
             let y: Vec<f64> = (0..m.len())
                 .map(|i| {
@@ -106,7 +120,10 @@ fn random_states() {
                 })
                 .collect();
             let (err, skipped) = check(&m, &y);
-            assert!(err <= 1e-6, "mu_s={mu_s} alpha={alpha}: rel error {err:e}");
+            assert!(
+                err <= 1e-6,
+                "mu_s={mu_s} alpha={alpha} {speed:?}: rel error {err:e}"
+            );
             assert!(skipped <= m.len() / 10, "{skipped} kinked columns");
             check_pattern(&m, &y);
         }
@@ -117,8 +134,14 @@ fn random_states() {
 /// yield transition, the limiter active at the crests and front, inactive in smooth parts.
 #[test]
 fn physical_levee_state() {
+    for speed in SPEEDS {
+        physical_levee_state_with(speed);
+    }
+}
+
+fn physical_levee_state_with(speed: LocalSpeed) {
     let mu_s = 0.25;
-    let m = model(80, 4.0, mu_s, 1.0);
+    let m = model(80, 4.0, mu_s, 1.0, speed);
     let x = &m.grid.x;
     let mut y = Vec::new();
     for &xi in x {
@@ -139,11 +162,11 @@ fn physical_levee_state() {
     untie(&mut y, 11);
     // a sharp yield transition (δ = 1e-12, slope width 1e-6) that f64 differences cannot
     // resolve at slopes μ_s ± 1e-5: double-double ones can
-    check_double_double(&model_delta(80, 4.0, mu_s, 1.0, 1e-12), &y);
+    check_double_double(&model_delta(80, 4.0, mu_s, 1.0, 1e-12, speed), &y);
     let (err, skipped) = check(&m, &y);
     assert!(
         err <= 1e-6,
-        "rel error {err:e} ({skipped} at switching points)"
+        "{speed:?}: rel error {err:e} ({skipped} at switching points)"
     );
     assert!(skipped <= m.len() / 5, "{skipped} kinked columns");
     check_pattern(&m, &y);
@@ -152,7 +175,13 @@ fn physical_levee_state() {
 /// Film-only state with a smooth bed bump: everything rigid, tiny fluxes.
 #[test]
 fn film_region() {
-    let m = model(40, 2.0, 0.25, 1.0);
+    for speed in SPEEDS {
+        film_region_with(speed);
+    }
+}
+
+fn film_region_with(speed: LocalSpeed) {
+    let m = model(40, 2.0, 0.25, 1.0, speed);
     let y: Vec<f64> = m
         .grid
         .x
@@ -162,14 +191,20 @@ fn film_region() {
     let mut y = y;
     untie(&mut y, 12);
     let (err, skipped) = check(&m, &y);
-    assert!(err <= 1e-6, "rel error {err:e}");
+    assert!(err <= 1e-6, "{speed:?}: rel error {err:e}");
     assert!(skipped <= m.len() / 10);
 }
 
 /// Smooth state where minmod picks consistently (limiter inactive) — few kinks expected.
 #[test]
 fn smooth_state_has_no_kinks() {
-    let m = model(30, 1.0, 0.25, 1.0);
+    for speed in SPEEDS {
+        smooth_state_with(speed);
+    }
+}
+
+fn smooth_state_with(speed: LocalSpeed) {
+    let m = model(30, 1.0, 0.25, 1.0, speed);
     let y: Vec<f64> = m
         .grid
         .x
@@ -184,14 +219,14 @@ fn smooth_state_has_no_kinks() {
     let mut y = y;
     untie(&mut y, 13);
     let (err, _) = check(&m, &y);
-    assert!(err <= 1e-6, "rel error {err:e}");
+    assert!(err <= 1e-6, "{speed:?}: rel error {err:e}");
 }
 
 /// Mass of each layer is conserved by the discrete operator: Σ f = 0 to round-off.
 #[test]
 fn rhs_conserves_each_layer() {
     let mut rng = rand::rngs::StdRng::seed_from_u64(3);
-    let m = model(50, 1.0, 0.25, 1.0);
+    let m = model(50, 1.0, 0.25, 1.0, LocalSpeed::Spectral);
     let y: Vec<f64> = (0..m.len()).map(|_| rng.random_range(0.0..1.0)).collect();
     let mut f = vec![0.0; m.len()];
     m.rhs_inplace(&y, &mut f);

@@ -117,3 +117,68 @@ fn plan_collect_round_trip_matches_a_local_sweep_and_resumes() {
     let _ = std::fs::remove_dir_all(&dir);
     let _ = std::fs::remove_dir_all(&local);
 }
+
+/// Issue 14: a `dx` list runs every point on each grid; the summary gets a Richardson table
+/// that agrees with `levee::analysis::richardson::estimate` on the members' own values, and the plot
+/// draws the estimate.
+#[test]
+fn several_grids_give_a_richardson_estimate_per_point() {
+    let text = r#"
+name = "grids"
+t_end = 0.02
+[domain]
+half_width = 4.0
+[output]
+times = [0.02]
+per_decade = 0
+trajectory = false
+[sweep]
+mu_s = [0.1]
+dx = [0.2, 0.1, 0.05]
+"#;
+    let base = Scene::from_toml_str(text, &[]).unwrap();
+    let m = members(&base);
+    let names: Vec<&str> = m.iter().map(|m| m.name.as_str()).collect();
+    assert_eq!(
+        names,
+        [
+            "grids-triangle-alpha1-mu0.1-dx0.2",
+            "grids-triangle-alpha1-mu0.1-dx0.1",
+            "grids-triangle-alpha1-mu0.1-dx0.05"
+        ]
+    );
+    assert_eq!(m[2].scene.cells(), 160);
+    let e = Scene::from_toml_str("[sweep]\ndx = [0.1, 0]\n", &[]).unwrap_err();
+    assert!(e.to_string().contains("sweep.dx[1]"), "{e}");
+
+    let dir = temp("grids");
+    let rep = run_sweep(&base, &dir, 2, true).unwrap();
+    assert!(rep.failed.is_empty(), "{:?}", rep.failed);
+    let (header, rows) = read_csv(&std::fs::read_to_string(&rep.summary).unwrap());
+    let col = |n: &str| header.iter().position(|h| h == n).unwrap();
+    let pts: Vec<(f64, f64)> = rows
+        .iter()
+        .map(|r| {
+            (
+                r[col("dx")].parse().unwrap(),
+                r[col("trapped_fraction")].parse().unwrap(),
+            )
+        })
+        .collect();
+    let want = levee::analysis::richardson::estimate(&pts).unwrap();
+    let (rh, rr) = read_csv(&std::fs::read_to_string(dir.join("richardson.csv")).unwrap());
+    assert_eq!(rr.len(), 1);
+    let rc = |n: &str| rh.iter().position(|h| h == n).unwrap();
+    assert_eq!(rr[0][rc("grids")], "3");
+    let got: f64 = rr[0][rc("richardson_estimate")].parse().unwrap();
+    assert_eq!(got, want.value);
+    let series =
+        levee::commands::plot::sweep_series(&std::fs::read_to_string(&rep.summary).unwrap())
+            .unwrap();
+    assert_eq!(series.len(), 1);
+    assert_eq!(series[0].points, vec![(0.1, want.value, Some(want.error))]);
+    let png = dir.join("fig.png");
+    levee::commands::plot::plot_sweep(&rep.summary, &png).unwrap();
+    assert!(std::fs::read(&png).unwrap().starts_with(b"\x89PNG"));
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -1,5 +1,7 @@
-//! Analysis of a solution: per-output diagnostics and the detection of the flow's stages.
-//! Reads states on a grid; knows nothing of scenes, runs or files.
+//! Analysis of a solution: per-output diagnostics, the detection of the flow's stages, and
+//! Richardson extrapolation over grids. Reads states on a grid; knows nothing of scenes, runs
+//! or files.
 
 pub mod diagnostics;
+pub mod richardson;
 pub mod stages;

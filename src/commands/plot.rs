@@ -111,11 +111,13 @@ pub fn plot_run(file: &Path, times: &[f64], out: &Path) -> Result<(), String> {
 pub struct SweepSeries {
     pub shape: String,
     pub alpha: f64,
-    /// `(mu_s, trapped fraction)`, sorted by `mu_s`.
-    pub points: Vec<(f64, f64)>,
+    /// `(mu_s, trapped fraction, error bar)`, sorted by `mu_s`: the Richardson estimate and
+    /// its error bar where the point was run on several grids, else the value on its grid.
+    pub points: Vec<(f64, f64, Option<f64>)>,
 }
 
-/// Group a summary CSV's rows into series by shape and α (column `trapped_fraction`).
+/// Group a summary CSV's rows into series by shape and α (column `trapped_fraction`; with a
+/// `dx` column, the runs of one point on several grids become one Richardson estimate).
 pub fn sweep_series(csv: &str) -> Result<Vec<SweepSeries>, String> {
     let (header, rows) = crate::commands::sweep::read_csv(csv);
     let col = |name: &str| {
@@ -130,12 +132,36 @@ pub fn sweep_series(csv: &str) -> Result<Vec<SweepSeries>, String> {
         col("mu_s")?,
         col("trapped_fraction")?,
     );
-    let mut out: Vec<SweepSeries> = Vec::new();
+    let c_dx = col("dx").ok();
+    // (shape, alpha, mu_s) → [(dx, trapped fraction)]
+    type Group = (String, f64, f64, Vec<(f64, f64)>);
+    let mut groups: Vec<Group> = Vec::new();
     for r in rows {
         let get = |c: usize| r.get(c).cloned().unwrap_or_default();
         let num = |c: usize| get(c).parse::<f64>().unwrap_or(f64::NAN);
-        let (shape, alpha) = (get(c_shape), num(c_alpha));
-        let p = (num(c_mu), num(c_tf));
+        let (shape, alpha, mu) = (get(c_shape), num(c_alpha), num(c_mu));
+        let p = (c_dx.map_or(f64::NAN, num), num(c_tf));
+        match groups
+            .iter_mut()
+            .find(|g| g.0 == shape && g.1 == alpha && g.2 == mu)
+        {
+            Some(g) => g.3.push(p),
+            None => groups.push((shape, alpha, mu, vec![p])),
+        }
+    }
+    let mut out: Vec<SweepSeries> = Vec::new();
+    for (shape, alpha, mu, grids) in groups {
+        let p = match crate::analysis::richardson::estimate(&grids) {
+            Some(e) => (mu, e.value, Some(e.error)),
+            // one grid (or no dx column): the finest value as it is
+            None => {
+                let finest = grids
+                    .iter()
+                    .min_by(|a, b| a.0.total_cmp(&b.0))
+                    .map_or(f64::NAN, |g| g.1);
+                (mu, finest, None)
+            }
+        };
         match out
             .iter_mut()
             .find(|s| s.shape == shape && s.alpha == alpha)
@@ -188,9 +214,26 @@ pub fn plot_sweep(summary: &Path, out: &Path) -> Result<(), String> {
         let pts: Vec<(f64, f64)> = s
             .points
             .iter()
-            .map(|&(m, f)| (m, 100.0 * f))
+            .map(|&(m, f, _)| (m, 100.0 * f))
             .filter(|p| p.1.is_finite())
             .collect();
+        // Richardson error bars, where the point was run on several grids: a vertical bar
+        // with caps (plotters' ErrorBar needs a feature this build does not enable)
+        let cap = 0.01 * (mu.1 - mu.0).max(0.1);
+        for &(m, f, e) in &s.points {
+            let Some(e) = e.filter(|e| e.is_finite() && f.is_finite()) else {
+                continue;
+            };
+            let (lo, hi) = (100.0 * (f - e), 100.0 * (f + e));
+            let bar = [
+                vec![(m, lo), (m, hi)],
+                vec![(m - cap, lo), (m + cap, lo)],
+                vec![(m - cap, hi), (m + cap, hi)],
+            ];
+            chart
+                .draw_series(bar.map(|p| PathElement::new(p, color.stroke_width(1))))
+                .map_err(err)?;
+        }
         let label = format!(
             "{}, alpha = {} ({})",
             s.shape,

@@ -11,6 +11,10 @@
 //!   one array task per member); after the cluster has run them, `levee sweep --collect DIR`
 //!   builds the same summary table from the members' HDF5 files.
 //!
+//! With several grid spacings (`dx = [...]`) every parameter point is run on each grid and the
+//! summary also gets `richardson.csv`: per point, the Richardson estimate of the trapped
+//! fraction with its error bar ([`crate::analysis::richardson`]), which `levee plot` draws.
+//!
 //! With `equal_volume = true` (default) a member whose shape differs from the base scene's gets
 //! the deposit height that keeps the base deposit's volume (same half-width), as figs 7 and 8a
 //! compare triangular and quartic deposits of the same volume.
@@ -47,7 +51,7 @@ pub struct Member {
 }
 
 /// The members of a scene's sweep (the scene itself, if it has no `[sweep]`), in the order
-/// shape, alpha, mu_s (mu_s varying fastest).
+/// shape, alpha, mu_s, dx (dx varying fastest).
 pub fn members(base: &Scene) -> Vec<Member> {
     let sw = base.sweep.clone().unwrap_or_default();
     let or_base = |v: &Vec<f64>, b: f64| if v.is_empty() { vec![b] } else { v.clone() };
@@ -58,12 +62,22 @@ pub fn members(base: &Scene) -> Vec<Member> {
     } else {
         sw.shape.clone()
     };
+    // `None`: the base scene's grid, and no grid in the member name
+    let grids: Vec<Option<f64>> = if sw.dx.is_empty() {
+        vec![None]
+    } else {
+        sw.dx.iter().copied().map(Some).collect()
+    };
     let base_volume = shape_volume(&base.deposit.mound());
     let mut out = Vec::new();
     for &shape in &shapes {
         for &alpha in &alphas {
-            for &mu in &mus {
+            for (&mu, &dx) in mus.iter().flat_map(|m| grids.iter().map(move |g| (m, g))) {
                 let mut s = base.clone();
+                if let Some(dx) = dx {
+                    s.domain.dx = Some(dx);
+                    s.domain.cells = None;
+                }
                 s.sweep = None;
                 s.physics.mu_s = mu;
                 s.physics.alpha = alpha;
@@ -78,11 +92,12 @@ pub fn members(base: &Scene) -> Vec<Member> {
                     }
                 }
                 let name = format!(
-                    "{}-{}-alpha{}-mu{}",
+                    "{}-{}-alpha{}-mu{}{}",
                     base.name,
                     shape_name(shape),
                     num(alpha),
-                    num(mu)
+                    num(mu),
+                    dx.map_or(String::new(), |d| format!("-dx{}", num(d)))
                 );
                 s.name = name.clone();
                 s.output.file = None;
@@ -100,6 +115,8 @@ pub struct SummaryRow {
     pub mu_s: f64,
     pub alpha: f64,
     pub shape: String,
+    /// Grid spacing.
+    pub dx: f64,
     pub status: String,
     /// Last output time.
     pub t: f64,
@@ -134,6 +151,7 @@ pub fn summary_row(path: &Path) -> Result<SummaryRow, String> {
         mu_s: scene.physics.mu_s,
         alpha: scene.physics.alpha,
         shape: shape_name(scene.deposit.shape).to_string(),
+        dx: scene.dx(),
         status: run.status.clone(),
         t: run.times.last().copied().unwrap_or(f64::NAN),
         last,
@@ -145,7 +163,7 @@ pub fn summary_row(path: &Path) -> Result<SummaryRow, String> {
 /// The summary table as CSV: member, parameters, status, last time, every diagnostic at the
 /// last time, stage transitions, file.
 pub fn summary_csv(rows: &[SummaryRow]) -> String {
-    let mut out = String::from("member,shape,mu_s,alpha,status,t");
+    let mut out = String::from("member,shape,mu_s,alpha,dx,status,t");
     for (n, _, _) in DIAGNOSTICS.iter() {
         out.push(',');
         out.push_str(n);
@@ -154,11 +172,12 @@ pub fn summary_csv(rows: &[SummaryRow]) -> String {
     for r in rows {
         let _ = write!(
             out,
-            "{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{}",
             r.member,
             r.shape,
             r.mu_s,
             r.alpha,
+            r.dx,
             r.status.replace(',', ";"),
             r.t
         );
@@ -169,6 +188,110 @@ pub fn summary_csv(rows: &[SummaryRow]) -> String {
     }
     out
 }
+
+/// The Richardson estimate of the trapped fraction at one parameter point.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PointEstimate {
+    pub shape: String,
+    pub alpha: f64,
+    pub mu_s: f64,
+    /// `(dx, trapped fraction)` of the point's completed runs, coarsest first.
+    pub grids: Vec<(f64, f64)>,
+    pub estimate: crate::analysis::richardson::Estimate,
+}
+
+/// Group summary rows by parameter point (shape, α, μ_s) and extrapolate the trapped fraction
+/// over the grids of each point that has completed runs on two or more.
+pub fn point_estimates(rows: &[SummaryRow]) -> Vec<PointEstimate> {
+    let tf = DIAGNOSTICS
+        .iter()
+        .position(|(n, _, _)| *n == "trapped_fraction")
+        .expect("trapped_fraction is a diagnostic");
+    let mut out: Vec<PointEstimate> = Vec::new();
+    for r in rows.iter().filter(|r| r.status == "complete") {
+        let key = |p: &PointEstimate| p.shape == r.shape && p.alpha == r.alpha && p.mu_s == r.mu_s;
+        let point = (r.dx, r.last[tf]);
+        match out.iter_mut().find(|p| key(p)) {
+            Some(p) => p.grids.push(point),
+            None => out.push(PointEstimate {
+                shape: r.shape.clone(),
+                alpha: r.alpha,
+                mu_s: r.mu_s,
+                grids: vec![point],
+                estimate: crate::analysis::richardson::Estimate {
+                    value: f64::NAN,
+                    error: f64::NAN,
+                    order: None,
+                    finest: f64::NAN,
+                },
+            }),
+        }
+    }
+    out.retain_mut(|p| {
+        p.grids.sort_by(|a, b| b.0.total_cmp(&a.0));
+        match crate::analysis::richardson::estimate(&p.grids) {
+            Some(e) => {
+                p.estimate = e;
+                true
+            }
+            None => false,
+        }
+    });
+    out
+}
+
+/// The estimates as CSV (`richardson.csv`).
+pub fn estimates_csv(points: &[PointEstimate]) -> String {
+    let mut out = String::from(
+        "shape,mu_s,alpha,grids,dx,trapped_fraction,trapped_fraction_finest,order,\
+         richardson_estimate,error_bar\n",
+    );
+    for p in points {
+        let join = |f: &dyn Fn(&(f64, f64)) -> f64| {
+            p.grids
+                .iter()
+                .map(|g| f(g).to_string())
+                .collect::<Vec<_>>()
+                .join(" ")
+        };
+        let e = &p.estimate;
+        let _ = writeln!(
+            out,
+            "{},{},{},{},{},{},{},{},{},{}",
+            p.shape,
+            p.mu_s,
+            p.alpha,
+            p.grids.len(),
+            join(&|g| g.0),
+            join(&|g| g.1),
+            e.finest,
+            e.order.map_or("assumed 1".to_string(), |o| o.to_string()),
+            e.value,
+            e.error
+        );
+    }
+    out
+}
+
+/// Write `summary.csv` and, where some point has several grids, `richardson.csv` into `dir`.
+fn write_summary(dir: &Path, rows: &[SummaryRow]) -> Result<PathBuf, String> {
+    let summary = dir.join("summary.csv");
+    std::fs::write(&summary, summary_csv(rows))
+        .map_err(|e| format!("{}: {e}", summary.display()))?;
+    let points = point_estimates(rows);
+    let path = dir.join(RICHARDSON_FILE);
+    if points.is_empty() {
+        // no stale table from an earlier sweep into the same directory
+        let _ = std::fs::remove_file(&path);
+    } else {
+        std::fs::write(&path, estimates_csv(&points))
+            .map_err(|e| format!("{}: {e}", path.display()))?;
+    }
+    Ok(summary)
+}
+
+/// The Richardson table next to `summary.csv`.
+pub const RICHARDSON_FILE: &str = "richardson.csv";
 
 /// Parse a summary CSV back into `(header, rows of fields)`.
 pub fn read_csv(text: &str) -> (Vec<String>, Vec<Vec<String>>) {
@@ -269,9 +392,7 @@ pub fn run_sweep(
             }
         }
     }
-    let summary = dir.join("summary.csv");
-    std::fs::write(&summary, summary_csv(&rows))
-        .map_err(|e| format!("{}: {e}", summary.display()))?;
+    let summary = write_summary(dir, &rows)?;
     Ok(SweepReport {
         rows,
         skipped,
@@ -366,9 +487,7 @@ pub fn collect(dir: &Path) -> Result<(PathBuf, Vec<SummaryRow>, Vec<String>), St
             Err(e) => missing.push(e),
         }
     }
-    let summary = dir.join("summary.csv");
-    std::fs::write(&summary, summary_csv(&rows))
-        .map_err(|e| format!("{}: {e}", summary.display()))?;
+    let summary = write_summary(dir, &rows)?;
     Ok((summary, rows, missing))
 }
 
@@ -385,6 +504,32 @@ pub struct SweepArgs {
 }
 
 fn print_rows(rows: &[SummaryRow]) {
+    print_member_rows(rows);
+    let points = point_estimates(rows);
+    if points.is_empty() {
+        return;
+    }
+    println!(
+        "\n{:<10} {:>6} {:>6} {:>6} {:>9} {:>7} {:>10} {:>9}",
+        "shape", "alpha", "mu_s", "grids", "finest", "order", "estimate", "error"
+    );
+    for p in &points {
+        let e = &p.estimate;
+        println!(
+            "{:<10} {:>6} {:>6} {:>6} {:>9.4} {:>7} {:>10.4} {:>9.4}",
+            p.shape,
+            p.alpha,
+            p.mu_s,
+            p.grids.len(),
+            e.finest,
+            e.order.map_or("1 (ass.)".into(), |o| format!("{o:.2}")),
+            e.value,
+            e.error
+        );
+    }
+}
+
+fn print_member_rows(rows: &[SummaryRow]) {
     println!(
         "{:<44} {:>6} {:>6} {:>9} {:>9} {:>9}  status",
         "member", "mu_s", "alpha", "trapped", "inside", "outside"

@@ -69,6 +69,7 @@ impl Setup {
             alpha: scene.physics.alpha,
             dx: grid.dx,
             limiter: Default::default(),
+            local_speed: scene.regularisation.local_speed,
         };
         Ok(Setup {
             model: TwoLayerModel::new(model_grid, flux),

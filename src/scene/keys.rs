@@ -249,6 +249,9 @@ pub const KEYS: &[Key] = &[
     key!("regularisation", "delta", Some("1e-9"), Range::Positive,
         "Constant under the square root of the smoothed yield function (A1): max(0, s) ~ (s + sqrt(s^2 + delta)) / 2.",
         |s| Value::Num(s.regularisation.delta)),
+    key!("regularisation", "local_speed", Some("\"per-layer\""), Range::OneOf(&["per-layer", "spectral"]),
+        "Local speed of the Kurganov-Tadmor numerical viscosity at each face: \"per-layer\" (the diagonal of the flux Jacobian, one speed per layer) or \"spectral\" (its spectral radius, one speed for both layers).",
+        |_| Value::Other),
     key!("solver", "method", Some("\"bdf\""), Range::OneOf(&["bdf", "rk4"]),
         "\"bdf\" (adaptive implicit BDF) or \"rk4\" (fixed-step explicit Runge-Kutta, as in the paper).",
         |_| Value::Other),
@@ -311,6 +314,9 @@ pub const KEYS: &[Key] = &[
     key!("sweep", "shape", None, "[\"triangle\", \"quartic\"]",
         Range::Rule("an array of \"triangle\", \"quartic\", \"parabola\""), "",
         "Deposit shapes.", |_| Value::Other),
+    key!("sweep", "dx", None, "[0.02, 0.01, 0.005]", Range::Positive, " (each value)",
+        "Grid spacings domain.dx; with several, levee sweep also writes richardson.csv (per point, the Richardson estimate of the trapped fraction and its error bar).",
+        |s| sweep(s, |w| &w.dx)),
     key!("sweep", "equal_volume", None, "true", Range::Bool, "",
         "Keep the base deposit's volume when the shape changes (by scaling the height); default true.",
         |_| Value::Other),
@@ -496,6 +502,7 @@ impl Default for Regularisation {
         Regularisation {
             film: key_default("regularisation.film"),
             delta: key_default("regularisation.delta"),
+            local_speed: key_default("regularisation.local_speed"),
         }
     }
 }

@@ -1,5 +1,5 @@
-//! The scene's optional `[sweep]` section: the values of `mu_s`, `alpha` and the deposit
-//! `shape` that `levee sweep` (see `crate::commands::sweep`) runs every combination of.
+//! The scene's optional `[sweep]` section: the values of `mu_s`, `alpha`, the deposit
+//! `shape` and the grid `dx` that `levee sweep` (see `crate::commands::sweep`) runs every combination of.
 
 use crate::model::initial::Shape;
 use serde::{Deserialize, Serialize};
@@ -14,6 +14,9 @@ pub struct Sweep {
     pub alpha: Vec<f64>,
     /// Deposit shapes.
     pub shape: Vec<Shape>,
+    /// Grid spacings `domain.dx` (replacing `domain.cells`); with several, the summary
+    /// carries a Richardson estimate of the trapped fraction per parameter point.
+    pub dx: Vec<f64>,
     /// Keep the base deposit's volume when the shape changes (by scaling the height).
     pub equal_volume: bool,
 }
@@ -24,6 +27,7 @@ impl Default for Sweep {
             mu_s: Vec::new(),
             alpha: Vec::new(),
             shape: Vec::new(),
+            dx: Vec::new(),
             equal_volume: true,
         }
     }

@@ -155,6 +155,8 @@ fn overrides() {
     assert_eq!(s.solver.method, Method::Rk4);
     assert_eq!(s.name, "abc");
     assert_eq!(s.output_file(), PathBuf::from("abc.h5"));
+    let s = with(&["regularisation.local_speed=spectral"]).unwrap();
+    assert_eq!(s.regularisation.local_speed, LocalSpeed::Spectral);
     let s = with(&["output.trajectory=false", "solver.max_steps=5"]).unwrap();
     assert!(!s.output.trajectory);
     assert_eq!(s.solver.max_steps, 5);
@@ -177,6 +179,7 @@ fn override_errors() {
     rejects(&["a.b.c=3"], "a.b.c");
     rejects(&["physics.alpha=abc"], "physics.alpha=abc");
     rejects(&["deposit.shape=circle"], "circle");
+    rejects(&["regularisation.local_speed=diagonal"], "\"spectral\"");
     rejects(&["domain.cells=-4"], "domain.cells=-4");
     rejects(&["domain.cells=100.5"], "domain.cells");
     // The culprit is named even after valid overrides.

@@ -9,6 +9,7 @@ use serde::{Deserialize, Deserializer, Serialize};
 
 pub use crate::model::initial::Shape;
 use crate::model::initial::{InitialDeposit, Mound, Profile};
+pub use crate::model::physics::flux::LocalSpeed;
 
 /// Smallest allowed number of grid cells.
 pub const MIN_CELLS: usize = 8;
@@ -127,6 +128,9 @@ pub struct Regularisation {
     /// Constant under the square root of the smoothed yield function (A1).
     #[serde(deserialize_with = "de_f64")]
     pub delta: f64,
+    /// Local speed of the Kurganov–Tadmor numerical viscosity at each face: per layer (the
+    /// diagonal of the flux Jacobian) or its spectral radius (one speed for both layers).
+    pub local_speed: LocalSpeed,
 }
 
 /// Time-integration method.

@@ -4,6 +4,7 @@
 use super::cases::Case;
 use super::common::{completed, scene_for, solve};
 use super::report::{CaseResult, Table, Val};
+use crate::model::physics::flux::LocalSpeed;
 use crate::model::TwoLayerModel;
 use crate::run::integrator;
 use levee_solvers::OdeSystem;
@@ -145,7 +146,9 @@ pub fn jacobian_fd_error(m: &dyn OdeSystem, y: &[f64]) -> (f64, usize) {
 
 /// Case 5: the analytic Jacobian against finite differences at states along a coarse run,
 /// for each yield smoothing `deltas` (the FD resolution of the yield transition, of width
-/// √δ in slope, limits the agreement at small δ).
+/// √δ in slope, limits the agreement at small δ), and for both KT local speeds at the same
+/// states (the run itself uses the scene's speed; metrics of the spectral speed carry
+/// `_spectral`).
 pub fn jacobian(case: &Case) -> Result<CaseResult, String> {
     let times = case.f64s("times")?;
     let deltas = case.f64s("deltas")?;
@@ -154,6 +157,7 @@ pub fn jacobian(case: &Case) -> Result<CaseResult, String> {
         "jacobian",
         &[
             "delta",
+            "local_speed",
             "t",
             "unknowns",
             "worst_rel_error",
@@ -166,8 +170,6 @@ pub fn jacobian(case: &Case) -> Result<CaseResult, String> {
         let integ = integrator(&scene, scene.dx());
         let (setup, solved) = solve(&scene, integ.as_ref(), &times, 600.0)?;
         completed("jacobian", &solved)?;
-        let mut worst: f64 = 0.0;
-        let mut worst_dd: f64 = 0.0;
         let mut states = vec![(0.0, setup.y0())];
         states.extend(
             solved
@@ -176,27 +178,43 @@ pub fn jacobian(case: &Case) -> Result<CaseResult, String> {
                 .copied()
                 .zip(solved.states.iter().cloned()),
         );
-        for (t, mut y) in states {
-            untie(&mut y);
-            let (e, k) = jacobian_fd_error(&setup.model, &y);
-            let e_dd = jacobian_dd_error(&setup.model, &y);
-            worst = worst.max(e);
-            worst_dd = worst_dd.max(e_dd);
-            table.row(vec![
-                Val::F(delta),
-                Val::F(t),
-                Val::I(y.len() as u64),
-                Val::F(e),
-                Val::I(k as u64),
-                Val::F(e_dd),
-            ]);
+        for y in states.iter_mut() {
+            untie(&mut y.1);
         }
-        res.metric(&format!("worst_rel_error_delta{delta:e}"), worst);
-        res.metric(&format!("worst_rel_error_dd_delta{delta:e}"), worst_dd);
+        for (speed, tag) in [
+            (LocalSpeed::PerLayer, ""),
+            (LocalSpeed::Spectral, "_spectral"),
+        ] {
+            let mut model = setup.model.clone();
+            model.flux.local_speed = speed;
+            let name = match speed {
+                LocalSpeed::PerLayer => "per-layer",
+                LocalSpeed::Spectral => "spectral",
+            };
+            let mut worst: f64 = 0.0;
+            let mut worst_dd: f64 = 0.0;
+            for (t, y) in &states {
+                let (e, k) = jacobian_fd_error(&model, y);
+                let e_dd = jacobian_dd_error(&model, y);
+                worst = worst.max(e);
+                worst_dd = worst_dd.max(e_dd);
+                table.row(vec![
+                    Val::F(delta),
+                    Val::S(name.into()),
+                    Val::F(*t),
+                    Val::I(y.len() as u64),
+                    Val::F(e),
+                    Val::I(k as u64),
+                    Val::F(e_dd),
+                ]);
+            }
+            res.metric(&format!("worst_rel_error{tag}_delta{delta:e}"), worst);
+            res.metric(&format!("worst_rel_error_dd{tag}_delta{delta:e}"), worst_dd);
+        }
     }
     res.note(&format!(
-        "Default scene with `{}`; states at t = 0 and along a BDF run, perturbed by a relative \
-         1e-7 to leave exact minmod ties. Per column: max over rows of |J_analytic − J_FD| / \
+        "Default scene with `{}`; states at t = 0 and along a BDF run (the scene's speed), checked \
+         for both KT local speeds, perturbed by a relative 1e-7 to leave exact minmod ties. Per column: max over rows of |J_analytic − J_FD| / \
          max |J_analytic|, J_FD = per entry the best over h = 10^-k max(|y|, 1e-8), k = 2…11, of \
          Richardson-extrapolated central differences, or of one-sided ones where central ones \
          miss (switching points). The f64 disagreement grows as δ shrinks: the yield transition \

@@ -8,22 +8,27 @@
 //! σ_k    = minmod(w_k − w_{k−1}, w_{k+1} − w_k)                  (per layer, undivided)
 //! w⁻     = w_j + σ_j / 2,     w⁺ = w_{j+1} − σ_{j+1} / 2         (limited face states)
 //! G(w,s) = ( −M_g(w) F(s) − α h_u³ s ,  −M_l(w) F(s) )           (fluxes 2.12, 2.11 at slope s)
-//! a_i    = max(|∂G_i/∂w_i|(w⁻, s), |∂G_i/∂w_i|(w⁺, s))           (local speed of layer i)
+//! a_i    = max(|∂G_i/∂w_i|(w⁻, s), |∂G_i/∂w_i|(w⁺, s))           (per-layer local speed)
+//!   or a = max(ρ(∂G/∂w)(w⁻, s), ρ(∂G/∂w)(w⁺, s)) for both layers     (spectral, KT's own)
 //! Q_i    = ½[G_i(w⁻, s) + G_i(w⁺, s)] − ½ a_i (w⁺_i − w⁻_i)      (Kurganov & Tadmor 2000, 3.5)
 //! ```
 //!
 //! At fixed slope the fluxes are kinematic waves in the layer thicknesses (the steep liquid
 //! front of stage 2 is a shock of `Q_u ≈ ∓α μ_s h_u³`); the `a_i` term is KT's numerical
 //! viscosity for them, of second order where the solution is smooth (`w⁺ − w⁻ = O(Δx²)`) and
-//! zero on a rigid bed (`∂G_l/∂h_l ∝ F ≈ 0`). The minmod states lie between neighbouring cell
+//! zero on a rigid bed (`∂G_l/∂h_l ∝ F ≈ 0`). Kurganov & Tadmor define the local speed of a
+//! system as the spectral radius `ρ` of its flux Jacobian; the two layers are coupled through
+//! `H`, so `ρ ≥ max_i |∂G_i/∂w_i|` and the spectral choice adds more viscosity, to both layers
+//! ([`LocalSpeed`]). The minmod states lie between neighbouring cell
 //! values, so the mobilities never see a thickness outside the local range. The ends are
 //! zero-flux faces, with mirror ghost cells (∂h/∂x = 0) for the reconstruction.
 
 use super::real::Real;
 use super::rheology::{
-    dragged_mobility, dragged_mobility_du, granular_mobility, granular_mobility_dl,
-    viscous_mobility, YieldFunction,
+    dragged_mobility, dragged_mobility_dl, dragged_mobility_du, granular_mobility,
+    granular_mobility_dl, granular_mobility_du, viscous_mobility, YieldFunction,
 };
+use serde::{Deserialize, Serialize};
 
 /// Slope limiter of the face reconstruction.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -38,6 +43,19 @@ pub enum Limiter {
     None,
 }
 
+/// Local speed `a` of the Kurganov–Tadmor numerical viscosity `½ a (w⁺ − w⁻)`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum LocalSpeed {
+    /// `"per-layer"`: `a_i = |∂G_i/∂w_i|`, the diagonal of the flux Jacobian at fixed slope,
+    /// one speed per layer. Default.
+    #[default]
+    PerLayer,
+    /// `"spectral"`: the spectral radius of the 2×2 flux Jacobian `∂G/∂w` at fixed slope,
+    /// one speed for both layers (Kurganov & Tadmor 2000, eq. 3.2).
+    Spectral,
+}
+
 /// Parameters of the face flux.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FluxParams {
@@ -45,6 +63,32 @@ pub struct FluxParams {
     pub alpha: f64,
     pub dx: f64,
     pub limiter: Limiter,
+    pub local_speed: LocalSpeed,
+}
+
+/// Spectral radius `max |λ|` of the real 2×2 matrix `[[a, b], [c, d]]`, exactly and with the
+/// derivatives of the branch taken.
+///
+/// `λ = m ± √D` with `m = (a + d)/2`, `D = ((a − d)/2)² + bc`. For `D > 0` the radius is
+/// `|m| + √D`; for `D ≤ 0` the eigenvalues are complex (or double) with `|λ|² = det`, so it is
+/// `√det` (`det = m² − D ≥ 0`; both forms agree at `D = 0`, where `√D` has no derivative).
+/// The flux Jacobian has `bc ≥ 0` for non-negative thicknesses, so its `D ≥ ((a − d)/2)²`
+/// and only exact ties `a = d, bc = 0` reach `D = 0`.
+#[inline]
+pub fn spectral_radius<R: Real>(a: R, b: R, c: R, d: R) -> R {
+    let m = (a + d).scale(0.5);
+    let h = (a - d).scale(0.5);
+    let disc = h * h + b * c;
+    if disc.re() > 0.0 {
+        return m.abs() + disc.sqrt();
+    }
+    let det = a * d - b * c;
+    if det.re() > 0.0 {
+        det.sqrt()
+    } else {
+        // D = 0 and det = 0: m = 0 too, a nilpotent (or zero) matrix
+        R::cst(0.0)
+    }
 }
 
 /// Number of local unknowns a face flux depends on: `(h_u, h_l)` of cells `j−1 … j+2`.
@@ -94,14 +138,28 @@ pub fn face_flux<R: Real>(p: &FluxParams, w: &[R; STENCIL]) -> (R, R) {
     let alpha = p.alpha;
     let g_u = |u: R, l: R| -(dragged_mobility(u, l) * f) - (viscous_mobility(u) * s).scale(alpha);
     let g_l = |u: R, l: R| -(granular_mobility(u, l) * f);
-    let c_u = |u: R, l: R| {
+    // −∂G/∂w at fixed slope (the sign does not change |λ|)
+    let j_uu = |u: R, l: R| {
         let up = u.pos();
-        (dragged_mobility_du(u, l) * f + (up * up * s).scale(3.0 * alpha)).abs()
+        dragged_mobility_du(u, l) * f + (up * up * s).scale(3.0 * alpha)
     };
-    let c_l = |u: R, l: R| (granular_mobility_dl(u, l) * f).abs();
+    let j_ll = |u: R, l: R| granular_mobility_dl(u, l) * f;
     let max = |a: R, b: R| if a.re() >= b.re() { a } else { b };
-    let a_u = max(c_u(um, lm), c_u(up, lp));
-    let a_l = max(c_l(um, lm), c_l(up, lp));
+    let (a_u, a_l) = match p.local_speed {
+        LocalSpeed::PerLayer => (
+            max(j_uu(um, lm).abs(), j_uu(up, lp).abs()),
+            max(j_ll(um, lm).abs(), j_ll(up, lp).abs()),
+        ),
+        LocalSpeed::Spectral => {
+            let rho = |u: R, l: R| {
+                let j_ul = dragged_mobility_dl(u, l) * f;
+                let j_lu = granular_mobility_du(u, l) * f;
+                spectral_radius(j_uu(u, l), j_ul, j_lu, j_ll(u, l))
+            };
+            let a = max(rho(um, lm), rho(up, lp));
+            (a, a)
+        }
+    };
     let q_u = half(g_u(um, lm) + g_u(up, lp)) - half(a_u * (up - um));
     let q_l = half(g_l(um, lm) + g_l(up, lp)) - half(a_l * (lp - lm));
     (q_u, q_l)
@@ -110,6 +168,7 @@ pub fn face_flux<R: Real>(p: &FluxParams, w: &[R; STENCIL]) -> (R, R) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::model::physics::real::Dual;
 
     fn params(mu_s: f64) -> FluxParams {
         FluxParams {
@@ -117,7 +176,73 @@ mod tests {
             alpha: 1.0,
             dx: 0.01,
             limiter: Limiter::Minmod,
+            local_speed: LocalSpeed::PerLayer,
         }
+    }
+
+    #[test]
+    fn spectral_radius_of_known_matrices() {
+        let close = |a: f64, b: f64| (a - b).abs() < 1e-14 * (1.0 + b.abs());
+        // real eigenvalues 3 and −1
+        assert!(close(spectral_radius(1.0, 2.0, 2.0, 1.0), 3.0));
+        // diagonal: the larger |entry|, either sign
+        assert!(close(spectral_radius(-4.0, 0.0, 0.0, 1.0), 4.0));
+        // rotation-like: eigenvalues 1 ± 2i, |λ| = √5 = √det
+        assert!(close(spectral_radius(1.0, -2.0, 2.0, 1.0), 5f64.sqrt()));
+        // double eigenvalue (D = 0) and a nilpotent matrix
+        assert!(close(spectral_radius(2.0, 1.0, 0.0, 2.0), 2.0));
+        assert_eq!(spectral_radius(0.0, 1.0, 0.0, 0.0), 0.0);
+        assert_eq!(
+            spectral_radius(
+                Dual::<1>::var(0.0, 0),
+                Dual::cst(1.0),
+                Dual::cst(0.0),
+                Dual::cst(0.0)
+            )
+            .d[0],
+            0.0
+        );
+    }
+
+    #[test]
+    fn spectral_radius_derivatives_match_finite_differences() {
+        // one matrix with real, one with complex eigenvalues
+        for m in [[0.7, 0.3, 0.2, -0.4], [0.5, -1.1, 0.9, 0.2]] {
+            let md: [Dual<4>; 4] = std::array::from_fn(|i| Dual::var(m[i], i));
+            let r = spectral_radius(md[0], md[1], md[2], md[3]);
+            assert_eq!(r.v, spectral_radius(m[0], m[1], m[2], m[3]));
+            for i in 0..4 {
+                let h = 1e-7;
+                let (mut a, mut b) = (m, m);
+                a[i] += h;
+                b[i] -= h;
+                let fd = (spectral_radius(a[0], a[1], a[2], a[3])
+                    - spectral_radius(b[0], b[1], b[2], b[3]))
+                    / (2.0 * h);
+                assert!(
+                    (r.d[i] - fd).abs() < 1e-7,
+                    "{m:?} slot {i}: {} vs {fd}",
+                    r.d[i]
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn spectral_speed_is_at_least_the_per_layer_speeds() {
+        // a yielded face with liquid on top: the coupling adds viscosity to both layers, so
+        // each spectral flux lies further from the central average than the per-layer one
+        // (the KT terms are −½a(w⁺ − w⁻), and w⁺ < w⁻ in both layers here)
+        let w = [0.5, 1.2, 0.45, 1.15, 0.3, 1.0, 0.2, 0.9];
+        let p = params(0.25);
+        let q = face_flux(&p, &w);
+        let spectral = FluxParams {
+            local_speed: LocalSpeed::Spectral,
+            ..p
+        };
+        let qs = face_flux(&spectral, &w);
+        let ((qu, ql), (qsu, qsl)) = (q, qs);
+        assert!(qsu > qu && qsl > ql, "per-layer {q:?}, spectral {qs:?}");
     }
 
     #[test]
@@ -167,15 +292,22 @@ mod derivative_tests {
 
     #[test]
     fn face_flux_gradient_matches_finite_differences() {
-        let p = FluxParams {
-            yield_fn: YieldFunction {
-                mu_s: 0.25,
-                delta: 1e-9,
-            },
-            alpha: 1.0,
-            dx: 1.0 / 6.0,
-            limiter: Limiter::Minmod,
-        };
+        for local_speed in [LocalSpeed::PerLayer, LocalSpeed::Spectral] {
+            check_gradient(&FluxParams {
+                yield_fn: YieldFunction {
+                    mu_s: 0.25,
+                    delta: 1e-9,
+                },
+                alpha: 1.0,
+                dx: 1.0 / 6.0,
+                limiter: Limiter::Minmod,
+                local_speed,
+            });
+        }
+    }
+
+    fn check_gradient(p: &FluxParams) {
+        let p = *p;
         let w = [0.31, 1.21, 0.42, 1.25, 0.47, 1.22, 0.49, 1.12];
         let wd: [Dual<8>; 8] = std::array::from_fn(|i| Dual::var(w[i], i));
         let (qu, ql) = face_flux(&p, &wd);

@@ -74,6 +74,17 @@ pub fn granular_mobility_dl<R: Real>(u: R, l: R) -> R {
     (h.pow12() * (l.scale(3.0) - u.scale(2.0)).scale(1.5) + h.pow32().scale(3.0)).scale(0.4)
 }
 
+/// `∂M_l/∂h_u = (2/5)[(3/2)H^{1/2}(3h_l − 2h_u) − 2H^{3/2} + 5h_u^{3/2}]` (≥ 0: more liquid
+/// loads the grains more), the coupling of the granular flux to the liquid layer.
+#[inline]
+pub fn granular_mobility_du<R: Real>(u: R, l: R) -> R {
+    let (u, l) = (u.pos(), l.pos());
+    let h = u + l;
+    (h.pow12() * (l.scale(3.0) - u.scale(2.0)).scale(1.5) - h.pow32().scale(2.0)
+        + u.pow32().scale(5.0))
+    .scale(0.4)
+}
+
 /// Mobility of the liquid dragged by the yielded grains, `M_g = 2[H^{3/2}h_u − h_u^{5/2}]`,
 /// so that `Q_u = −M_g F(∂H/∂x) − α h_u³ ∂H/∂x` (2.12).
 ///
@@ -96,6 +107,13 @@ pub fn dragged_mobility_du<R: Real>(u: R, l: R) -> R {
     let (u, l) = (u.pos(), l.pos());
     let h = u + l;
     (h.pow12() * u.scale(1.5) + h.pow32() - u.pow32().scale(2.5)).scale(2.0)
+}
+
+/// `∂M_g/∂h_l = 3H^{1/2}h_u` (≥ 0), the coupling of the dragged liquid flux to the bed.
+#[inline]
+pub fn dragged_mobility_dl<R: Real>(u: R, l: R) -> R {
+    let (u, l) = (u.pos(), l.pos());
+    ((u + l).pow12() * u).scale(3.0)
 }
 
 /// Viscous mobility of the liquid, `h_u³` (times α in the flux).
@@ -154,6 +172,10 @@ mod tests {
             assert!((dl - fd(|l| granular_mobility(u, l), l)).abs() < 1e-6 * (1.0 + dl.abs()));
             let du = dragged_mobility_du(u, l);
             assert!((du - fd(|u| dragged_mobility(u, l), u)).abs() < 1e-6 * (1.0 + du.abs()));
+            let lu = granular_mobility_du(u, l);
+            assert!((lu - fd(|u| granular_mobility(u, l), u)).abs() < 1e-6 * (1.0 + lu.abs()));
+            let gl = dragged_mobility_dl(u, l);
+            assert!((gl - fd(|l| dragged_mobility(u, l), l)).abs() < 1e-6 * (1.0 + gl.abs()));
         }
         let f = YieldFunction {
             mu_s: 0.25,
@@ -175,6 +197,9 @@ mod tests {
             for &l in &[0.0, 1e-3, 0.5, 1.0, 2.0] {
                 assert!(granular_mobility(u, l) >= -1e-15, "u={u} l={l}");
                 assert!(dragged_mobility(u, l) >= -1e-15, "u={u} l={l}");
+                // the couplings too: the flux Jacobian's off-diagonal product is ≥ 0
+                assert!(granular_mobility_du(u, l) >= -1e-15, "u={u} l={l}");
+                assert!(dragged_mobility_dl(u, l) >= 0.0, "u={u} l={l}");
             }
         }
     }
