@@ -277,7 +277,7 @@ pub const KEYS: &[Key] = &[
     key!("output", "t_min", Some("0.01"), Range::Positive, "Start of the log-spaced series.",
         |s| Value::Num(s.output.t_min)),
     key!("output", "trajectory", Some("true"), Range::Bool,
-        "Also record the scalar diagnostics at every solver step.", |_| Value::Other),
+        "Store the profiles h_u, h_l at every output time (/trajectory); false: only the diagnostics and the final state.", |_| Value::Other),
     key!("output", "checkpoint_steps", Some("500"), Range::IntAtLeast(0),
         "Checkpoint the full solver state (the /checkpoint group, overwritten in place; `levee resume FILE.h5` continues from it) at least every this many accepted steps; 0: only by time.",
         |s| Value::Int(s.output.checkpoint_steps)),

@@ -182,7 +182,8 @@ pub struct Output {
     /// First time of the log-spaced series.
     #[serde(deserialize_with = "de_f64")]
     pub t_min: f64,
-    /// Also record the scalar diagnostics at every solver step.
+    /// Store the profiles at every output time (`/trajectory`); else only the diagnostics
+    /// and the final state.
     pub trajectory: bool,
     /// Checkpoint at least every this many accepted steps (`0`: only by time).
     pub checkpoint_steps: usize,
