@@ -188,6 +188,7 @@ pub fn plot_sweep(summary: &Path, out: &Path) -> Result<(), String> {
     let series = sweep_series(&text)?;
     let mu = finite_range(series.iter().flat_map(|s| s.points.iter().map(|p| p.0)))
         .unwrap_or((0.0, 0.4));
+    let x_range = padded(mu);
     let root = BitMapBackend::new(out, (800, 560)).into_drawing_area();
     root.fill(&WHITE).map_err(err)?;
     let mut chart = ChartBuilder::on(&root)
@@ -195,7 +196,7 @@ pub fn plot_sweep(summary: &Path, out: &Path) -> Result<(), String> {
         .margin(12)
         .x_label_area_size(40)
         .y_label_area_size(56)
-        .build_cartesian_2d(padded(mu), 0.0..105.0)
+        .build_cartesian_2d(x_range.clone(), 0.0..105.0)
         .map_err(err)?;
     chart
         .configure_mesh()
@@ -219,7 +220,7 @@ pub fn plot_sweep(summary: &Path, out: &Path) -> Result<(), String> {
             .collect();
         // Richardson error bars, where the point was run on several grids: a vertical bar
         // with caps (plotters' ErrorBar needs a feature this build does not enable)
-        let cap = 0.01 * (mu.1 - mu.0).max(0.1);
+        let cap = 0.01 * (x_range.end - x_range.start);
         for &(m, f, e) in &s.points {
             let Some(e) = e.filter(|e| e.is_finite() && f.is_finite()) else {
                 continue;
