@@ -10,6 +10,7 @@ use serde::{Deserialize, Deserializer, Serialize};
 use crate::model::grid::{Geometry, Grid};
 pub use crate::model::initial::Shape;
 use crate::model::initial::{InitialDeposit, Mound, Profile};
+pub use crate::model::physics::flux::LocalSpeed;
 
 /// Smallest allowed number of grid cells.
 pub const MIN_CELLS: usize = 8;
@@ -132,6 +133,9 @@ pub struct Regularisation {
     /// Constant under the square root of the smoothed yield function (A1).
     #[serde(deserialize_with = "de_f64")]
     pub delta: f64,
+    /// Local speed of the Kurganov–Tadmor numerical viscosity at each face: per layer (the
+    /// diagonal of the flux Jacobian) or its spectral radius (one speed for both layers).
+    pub local_speed: LocalSpeed,
 }
 
 /// Time-integration method.
@@ -183,7 +187,8 @@ pub struct Output {
     /// First time of the log-spaced series.
     #[serde(deserialize_with = "de_f64")]
     pub t_min: f64,
-    /// Also record the scalar diagnostics at every solver step.
+    /// Store the profiles at every output time (`/trajectory`); else only the diagnostics
+    /// and the final state.
     pub trajectory: bool,
     /// Checkpoint at least every this many accepted steps (`0`: only by time).
     pub checkpoint_steps: usize,
