@@ -198,6 +198,22 @@ enum Command {
         /// Skip the studies already kept in DIR/results/ (resume a stopped study).
         #[arg(long)]
         resume: bool,
+        /// Instead of the method study: the moving mesh against the uniform grid at each of
+        /// `--cells`, both against the converged `--reference` run file (DIR/MESH_STUDY.md).
+        #[arg(long, requires = "reference")]
+        mesh_study: bool,
+        /// Reference run file of the mesh study (a uniform fine-grid run of the same scene).
+        #[arg(long)]
+        reference: Option<PathBuf>,
+        /// Cell counts of the mesh study, comma-separated.
+        #[arg(long, value_delimiter = ',', default_value = "250,500,1000,2000")]
+        cells: Vec<usize>,
+        /// Meshes of the mesh study, comma-separated: uniform,moving.
+        #[arg(long, value_delimiter = ',', default_value = "uniform,moving")]
+        meshes: Vec<String>,
+        /// Comparison times of the mesh study (output times of the reference), comma-separated.
+        #[arg(long, value_delimiter = ',', default_value = "16,1000,100000")]
+        times: Vec<f64>,
     },
     /// Print a run file's scene, status, outputs, diagnostics and solver statistics.
     Inspect {
@@ -263,7 +279,58 @@ fn main() -> ExitCode {
             out,
             only,
             resume,
+            mesh_study,
+            reference,
+            cells,
+            meshes,
+            times,
         } => {
+            if mesh_study {
+                let mut kinds = Vec::new();
+                for m in &meshes {
+                    kinds.push(match m.as_str() {
+                        "uniform" => levee::scene::MeshKind::Uniform,
+                        "moving" => levee::scene::MeshKind::Moving,
+                        other => {
+                            eprintln!("levee converge: --meshes: unknown mesh {other:?} (uniform or moving)");
+                            return ExitCode::from(2);
+                        }
+                    });
+                }
+                let scene = match scene.as_deref() {
+                    Some(p) => levee::scene::Scene::from_file(p, &set),
+                    None => levee::scene::Scene::from_toml_str("", &set),
+                };
+                let scene = match scene {
+                    Ok(s) => s,
+                    Err(e) => {
+                        eprintln!("levee converge: {e}");
+                        return ExitCode::from(2);
+                    }
+                };
+                let cmd = std::iter::once("levee".to_string())
+                    .chain(std::env::args().skip(1))
+                    .collect::<Vec<_>>()
+                    .join(" ");
+                let reference = reference.expect("clap requires --reference");
+                let mut log = |s: &str| eprintln!("{s}");
+                let study = levee::validation::mesh_study::MeshStudy {
+                    scene,
+                    cells,
+                    meshes: kinds,
+                    reference,
+                    times,
+                };
+                return match levee::validation::mesh_study::mesh_study_command(
+                    &study, &out, &cmd, &mut log,
+                ) {
+                    Ok(_) => ExitCode::SUCCESS,
+                    Err(e) => {
+                        eprintln!("levee converge --mesh-study: {e}");
+                        ExitCode::from(1)
+                    }
+                };
+            }
             let studies = match levee::validation::converge::studies_from_args(
                 scene.as_deref(),
                 &set,

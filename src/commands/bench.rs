@@ -99,10 +99,10 @@ pub fn peak_memory_mb() -> f64 {
 pub fn bench_one(scene: &Scene) -> Result<BenchRow, String> {
     let setup = Setup::new(scene).map_err(|e| e.to_string())?;
     let y0 = setup.y0();
-    let integ = integrator(scene, setup.model.grid.dx);
+    let integ = integrator(scene, setup.min_dx());
     let out = integ.integrate(
         &Problem {
-            system: &setup.model,
+            system: setup.system(),
             y0: &y0,
             t0: 0.0,
             t_end: scene.t_end,

@@ -44,6 +44,37 @@ impl InitialDeposit {
             InitialDeposit::Profile(p) => p.eval(x),
         }
     }
+
+    /// The interval outside which the deposit is empty (its edges: where a moving mesh puts
+    /// its fronts).
+    pub fn support(&self) -> (f64, f64) {
+        match self {
+            InitialDeposit::Mound(m) => (m.centre - m.half_width, m.centre + m.half_width),
+            InitialDeposit::Profile(p) => {
+                let first = p.h.iter().position(|&h| h > 0.0).unwrap_or(0);
+                let last = p.h.iter().rposition(|&h| h > 0.0).unwrap_or(p.h.len() - 1);
+                (
+                    p.x[first.saturating_sub(1)],
+                    p.x[(last + 1).min(p.x.len() - 1)],
+                )
+            }
+        }
+    }
+
+    /// Cell averages on the cells between `nodes` (16-point midpoint rule).
+    pub fn cell_averages(&self, nodes: &[f64]) -> Vec<f64> {
+        const SAMPLES: usize = 16;
+        nodes
+            .windows(2)
+            .map(|w| {
+                let d = (w[1] - w[0]) / SAMPLES as f64;
+                (0..SAMPLES)
+                    .map(|k| self.thickness(w[0] + (k as f64 + 0.5) * d))
+                    .sum::<f64>()
+                    / SAMPLES as f64
+            })
+            .collect()
+    }
 }
 
 /// Thickness of the deposit alone (film excluded) at `x`.

@@ -4,7 +4,9 @@
 
 pub mod grid;
 pub mod initial;
+pub mod moving_mesh;
 pub mod physics;
 pub mod two_layer;
 
-pub use two_layer::TwoLayerModel;
+pub use moving_mesh::MovingMeshModel;
+pub use two_layer::{GenericRhs, TwoLayerModel};

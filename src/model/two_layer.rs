@@ -102,10 +102,16 @@ impl TwoLayerModel {
         }
         face_flux(&self.flux, &w)
     }
+}
 
-    /// The right-hand side in any [`Real`] arithmetic (`f64` is [`OdeSystem::rhs_inplace`];
-    /// double-double is the finite-difference oracle of the Jacobian check).
-    pub fn rhs_generic<R: Real>(&self, y: &[R], dydt: &mut [R]) {
+/// A right-hand side written once in generic [`Real`] arithmetic: `f64` is
+/// [`OdeSystem::rhs_inplace`], double-double the finite-difference oracle of the Jacobian check.
+pub trait GenericRhs {
+    fn rhs_generic<R: Real>(&self, y: &[R], dydt: &mut [R]);
+}
+
+impl GenericRhs for TwoLayerModel {
+    fn rhs_generic<R: Real>(&self, y: &[R], dydt: &mut [R]) {
         let n = self.cells();
         let g = &self.grid;
         let zero = R::cst(0.0);
@@ -124,7 +130,9 @@ impl TwoLayerModel {
             ql_left = ql_right;
         }
     }
+}
 
+impl TwoLayerModel {
     /// Fluxes `Q` (not weighted by the face area) at every face, `N + 1` values per layer
     /// including the zero end faces (diagnostics and tests).
     pub fn fluxes(&self, y: &[f64]) -> (Vec<f64>, Vec<f64>) {

@@ -33,6 +33,8 @@ pub struct RunFileSpec<'a> {
     pub dx: f64,
     /// Store `h_u` and `h_l` at every output time under `/trajectory`.
     pub trajectory: bool,
+    /// A moving-mesh run: the number of mesh nodes, stored as `/trajectory/mesh_x`.
+    pub mesh_nodes: Option<usize>,
     /// The diagnostics recorded at every output time, in this order.
     pub diagnostics: &'a [DiagnosticSpec],
 }
@@ -159,7 +161,7 @@ impl RunWriter {
         }
 
         let trajectory = if spec.trajectory {
-            Some(Trajectory::create(&file, path, spec.x)?)
+            Some(Trajectory::create(&file, path, spec.x, spec.mesh_nodes)?)
         } else {
             None
         };
@@ -216,6 +218,19 @@ impl RunWriter {
         h_l: &[f64],
         diagnostics: &[f64],
     ) -> Result<(), OutputError> {
+        self.append_with_mesh(t, h_u, h_l, None, diagnostics)
+    }
+
+    /// [`Self::append`], with the moving mesh's node positions of the same time (stored if the
+    /// file was created with `mesh_nodes`).
+    pub fn append_with_mesh(
+        &mut self,
+        t: f64,
+        h_u: &[f64],
+        h_l: &[f64],
+        mesh: Option<&[f64]>,
+        diagnostics: &[f64],
+    ) -> Result<(), OutputError> {
         if diagnostics.len() != self.diagnostics.len() {
             return Err(OutputError::invalid(
                 &self.path,
@@ -240,7 +255,7 @@ impl RunWriter {
                     ),
                 ));
             }
-            traj.append(path, row, t, [h_u, h_l])?;
+            traj.append(path, row, t, [h_u, h_l], mesh)?;
         }
         for (ds, &value) in self.diagnostics.iter().zip(diagnostics) {
             append_value(ds, row, value)

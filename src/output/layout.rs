@@ -95,6 +95,19 @@ pub(crate) fn x_coordinate(group: &Group, x: &[f64]) -> hdf5::Result<Dataset> {
     Ok(ds)
 }
 
+/// The fixed coordinate `node` (mesh node index `0 … M`) of `group`, for the moving mesh's
+/// node positions.
+pub(crate) fn node_coordinate(group: &Group, nodes: usize) -> hdf5::Result<Dataset> {
+    let index: Vec<f64> = (0..nodes).map(|k| k as f64).collect();
+    let ds = group
+        .new_dataset_builder()
+        .with_data(&index)
+        .create("node")?;
+    label(&ds, "1", "index of the moving-mesh node")?;
+    dims::set_scale(&ds, "node")?;
+    Ok(ds)
+}
+
 /// A one-dimensional, extendable series of f64, initially empty.
 fn extendable(group: &Group, name: &str, units: &str, long_name: &str) -> hdf5::Result<Dataset> {
     let ds = group

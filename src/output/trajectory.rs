@@ -23,11 +23,19 @@ pub(crate) struct Trajectory {
     t: Dataset,
     /// `h_u` and `h_l`, in the order of [`STATE`].
     state: [Dataset; 2],
+    /// `mesh_x(t, node)`: node positions of a moving-mesh run.
+    mesh: Option<Dataset>,
 }
 
 impl Trajectory {
     /// Create `/trajectory` with its coordinates and empty arrays over the cell centres `x`.
-    pub(crate) fn create(file: &File, path: &Path, x: &[f64]) -> Result<Trajectory, OutputError> {
+    /// With `mesh_nodes`, also the moving mesh's node positions `mesh_x(t, node)`.
+    pub(crate) fn create(
+        file: &File,
+        path: &Path,
+        x: &[f64],
+        mesh_nodes: Option<usize>,
+    ) -> Result<Trajectory, OutputError> {
         let g = file
             .create_group("trajectory")
             .ctx(path, "cannot create /trajectory")?;
@@ -38,7 +46,24 @@ impl Trajectory {
                 .with_ctx(path, || format!("cannot create /trajectory/{name}"))
         };
         let state = [make(STATE[0])?, make(STATE[1])?];
-        Ok(Trajectory { t, state })
+        let mesh = match mesh_nodes {
+            Some(m) => {
+                let node =
+                    layout::node_coordinate(&g, m).ctx(path, "cannot create /trajectory/node")?;
+                Some(
+                    layout::new_rows(
+                        &g,
+                        "mesh_x",
+                        [&t, &node],
+                        "1",
+                        "position of the moving-mesh node",
+                    )
+                    .ctx(path, "cannot create /trajectory/mesh_x")?,
+                )
+            }
+            None => None,
+        };
+        Ok(Trajectory { t, state, mesh })
     }
 
     /// Open an existing `/trajectory` to append to, if the file has one.
@@ -50,9 +75,15 @@ impl Trajectory {
             file.dataset(&format!("trajectory/{name}"))
                 .with_ctx(path, || format!("cannot open /trajectory/{name}"))
         };
+        let mesh = if file.link_exists("trajectory/mesh_x") {
+            Some(open("mesh_x")?)
+        } else {
+            None
+        };
         Ok(Some(Trajectory {
             t: open("t")?,
             state: [open(STATE[0].0)?, open(STATE[1].0)?],
+            mesh,
         }))
     }
 
@@ -72,7 +103,13 @@ impl Trajectory {
         row: usize,
         t: f64,
         state: [&[f64]; 2],
+        mesh: Option<&[f64]>,
     ) -> Result<(), OutputError> {
+        if let (Some(ds), Some(nodes)) = (&self.mesh, mesh) {
+            append_row(ds, row, nodes).with_ctx(path, || {
+                format!("cannot append row {row} to /trajectory/mesh_x")
+            })?;
+        }
         for ((name, _), (ds, values)) in STATE.iter().zip(self.state.iter().zip(state)) {
             append_row(ds, row, values).with_ctx(path, || {
                 format!("cannot append row {row} to /trajectory/{name}")

@@ -76,6 +76,7 @@ pub(crate) fn spec<'a>(
         geometry: crate::model::grid::Geometry::Planar,
         dx: 0.5,
         trajectory,
+        mesh_nodes: None,
         diagnostics,
     }
 }

@@ -192,6 +192,15 @@ pub fn load(path: &Path, t_end: Option<f64>) -> Result<(Scene, ResumePoint), Run
         })
     };
     let scene = parse(&[])?;
+    if scene.domain.mesh == crate::scene::MeshKind::Moving {
+        // The checkpoint holds the state remapped onto the uniform output grid; a moving
+        // mesh cannot be restarted from it without a new mesh around the current fronts.
+        return Err(RunError::Input(format!(
+            "{}: resuming a run with domain.mesh = \"moving\" is not supported yet (its \
+             checkpoint holds only the remapped uniform-grid state); rerun the scene",
+            path.display()
+        )));
+    }
     let cp = CheckpointRecord::read(path).map_err(input)?;
     let last_row_t = run.times.last().copied();
     let max_h_l: Vec<(f64, f64)> = run

@@ -3,12 +3,14 @@
 
 use crate::analysis::diagnostics::{DiagnosticParams, Diagnostics};
 use crate::model::grid::Grid;
+use crate::model::initial::InitialDeposit;
 use crate::model::initial::{initial_state, InitialState};
+use crate::model::moving_mesh::{remap, MeshLayout};
 use crate::model::physics::flux::FluxParams;
 use crate::model::physics::rheology::YieldFunction;
-use crate::model::TwoLayerModel;
+use crate::model::{MovingMeshModel, TwoLayerModel};
 use crate::output::OutputError;
-use crate::scene::{Method, Scene};
+use crate::scene::{MeshKind, Method, Scene};
 use levee_solvers::{Bdf, BdfSettings, Integrator, Observer, Rk4, Statistics};
 use std::ops::ControlFlow;
 
@@ -38,6 +40,11 @@ pub struct Setup {
     pub grid: Grid,
     /// Solving the right half with a mirror condition at `x = 0`.
     pub mirror: bool,
+    /// With `domain.mesh = "moving"`: the system actually integrated (`model` then only
+    /// describes the uniform output grid).
+    pub moving: Option<MovingMeshModel>,
+    /// Initial state of the moving mesh (empty on the uniform grid).
+    moving_y0: Vec<f64>,
 }
 
 impl Setup {
@@ -71,22 +78,74 @@ impl Setup {
             limiter: Default::default(),
             local_speed: scene.regularisation.local_speed,
         };
+        let (moving, moving_y0) = match scene.domain.mesh {
+            MeshKind::Uniform => (None, Vec::new()),
+            MeshKind::Moving => {
+                let m = moving_model(scene, &deposit, flux, mirror)?;
+                let x = m.initial_nodes();
+                let film = scene.regularisation.film;
+                let h_u: Vec<f64> = deposit.cell_averages(x).iter().map(|d| d + film).collect();
+                let h_l = vec![scene.bed.thickness; h_u.len()];
+                let y0 = m.pack(&h_u, &h_l);
+                (Some(m), y0)
+            }
+        };
         Ok(Setup {
             model: TwoLayerModel::new(model_grid, flux),
             initial,
             grid,
             mirror,
+            moving,
+            moving_y0,
         })
+    }
+
+    /// The system the integrator advances.
+    pub fn system(&self) -> &dyn levee_solvers::OdeSystem {
+        match &self.moving {
+            Some(m) => m,
+            None => &self.model,
+        }
+    }
+
+    /// The smallest cell width of the initial mesh (RK4's step).
+    pub fn min_dx(&self) -> f64 {
+        match &self.moving {
+            Some(m) => m.min_width(&self.moving_y0),
+            None => self.model.grid.dx,
+        }
     }
 
     /// Initial state vector of the model (the right half when mirrored).
     pub fn y0(&self) -> Vec<f64> {
+        if self.moving.is_some() {
+            return self.moving_y0.clone();
+        }
         let skip = self.grid.cells() - self.model.cells();
         TwoLayerModel::pack(&self.initial.h_u[skip..], &self.initial.h_l[skip..])
     }
 
-    /// A model state as a whole-domain state (mirrored copy of the right half).
+    /// Node positions of a moving-mesh state (`None` on the uniform grid).
+    pub fn mesh_nodes(&self, y: &[f64]) -> Option<Vec<f64>> {
+        self.moving.as_ref().map(|m| m.nodes(y))
+    }
+
+    /// A model state as a whole-domain state on the uniform grid: the moving mesh remapped
+    /// conservatively onto it, the right half mirrored.
     pub fn expand(&self, y: &[f64]) -> Vec<f64> {
+        let remapped;
+        let y = match &self.moving {
+            Some(m) => {
+                let (x, h_u, h_l) = m.unpack(y);
+                let g = &self.model.grid;
+                let lo = g.x[0] - 0.5 * g.dx;
+                let target: Vec<f64> = (0..=g.cells()).map(|k| lo + k as f64 * g.dx).collect();
+                remapped =
+                    TwoLayerModel::pack(&remap(&x, &h_u, &target), &remap(&x, &h_l, &target));
+                &remapped[..]
+            }
+            None => y,
+        };
         if !self.mirror {
             return y.to_vec();
         }
@@ -116,6 +175,46 @@ impl Setup {
     }
 }
 
+/// A knot stops this fraction of the solved domain's width from a wall.
+const GUARD_FRACTION: f64 = 0.05;
+
+/// The moving-mesh model of a scene on `[0, X]` (mirrored) or `[−X, X]`, its knots at the
+/// deposit's edges.
+fn moving_model(
+    scene: &Scene,
+    deposit: &InitialDeposit,
+    flux: FluxParams,
+    mirror: bool,
+) -> Result<MovingMeshModel, RunError> {
+    if scene.domain.geometry != crate::model::grid::Geometry::Planar {
+        return Err(RunError::Input(
+            "domain.mesh = \"moving\": only domain.geometry = \"planar\" is supported so far \
+             (the axisymmetric model runs on the uniform grid)"
+                .into(),
+        ));
+    }
+    let x = scene.domain.half_width;
+    let a = if mirror { 0.0 } else { -x };
+    let (lo, hi) = deposit.support();
+    let d = &scene.domain;
+    let layout = MeshLayout {
+        a,
+        b: x,
+        cells: if mirror {
+            scene.cells() / 2
+        } else {
+            scene.cells()
+        },
+        fronts: if mirror { vec![hi] } else { vec![lo, hi] },
+        mirror_left: mirror,
+        liquid_fraction: d.mesh_liquid_fraction,
+        match_ratio: d.mesh_match,
+        relax_time: d.mesh_relax,
+        guard: GUARD_FRACTION * (x - a),
+    };
+    MovingMeshModel::new(&layout, flux).map_err(RunError::Input)
+}
+
 /// Hands whole-domain states to an inner observer (see [`Setup::expand`]).
 pub struct Expand<'a, O: Observer + ?Sized> {
     pub setup: &'a Setup,
@@ -124,7 +223,7 @@ pub struct Expand<'a, O: Observer + ?Sized> {
 
 impl<O: Observer + ?Sized> Observer for Expand<'_, O> {
     fn output(&mut self, t: f64, y: &[f64]) -> Result<(), String> {
-        if self.setup.mirror {
+        if self.setup.mirror || self.setup.moving.is_some() {
             self.inner.output(t, &self.setup.expand(y))
         } else {
             self.inner.output(t, y)

@@ -122,10 +122,12 @@ struct FileObserver<'a> {
 impl FileObserver<'_> {
     /// Append a row from a model state.
     fn write(&mut self, t: f64, y: &[f64]) -> Result<(), OutputError> {
+        let nodes = self.setup.mesh_nodes(y);
         let y = self.setup.expand(y);
         let (h_u, h_l) = TwoLayerModel::unpack(&y);
         let d = self.setup.diagnostics(self.scene, &y);
-        self.writer.append(t, &h_u, &h_l, &d.values())?;
+        self.writer
+            .append_with_mesh(t, &h_u, &h_l, nodes.as_deref(), &d.values())?;
         self.writer.write_final_state(t, &h_u, &h_l)?;
         if self.edge.is_none() {
             let p = self.setup.diagnostic_params(self.scene);
@@ -208,6 +210,7 @@ pub fn run_scene_from(
             geometry: setup.grid.geometry,
             dx: setup.grid.dx,
             trajectory: scene.output.trajectory,
+            mesh_nodes: setup.moving.as_ref().map(|m| m.cells() + 1),
             diagnostics: &names,
         })?,
         Some(_) => RunWriter::open_append(&path)?,
@@ -234,7 +237,7 @@ pub fn run_scene_from(
         }
     };
     let baseline = resume.map(|r| r.baseline).unwrap_or_default();
-    let integ = integrator_with_h0(scene, setup.model.grid.dx, resume.and_then(|r| r.h));
+    let integ = integrator_with_h0(scene, setup.min_dx(), resume.and_then(|r| r.h));
     writer.set_solver_attr_str("method", integ.name())?;
     writer.set_solver_attr_f64("rtol", scene.solver.rtol)?;
     writer.set_solver_attr_f64("atol", scene.solver.atol)?;
@@ -269,7 +272,7 @@ pub fn run_scene_from(
     }
     let outcome: Outcome = integ.integrate(
         &Problem {
-            system: &setup.model,
+            system: setup.system(),
             y0: &start,
             t0,
             t_end: scene.t_end,
@@ -361,11 +364,11 @@ pub fn solve_in_memory(
     let setup = Setup::new(scene)?;
     let y0 = setup.y0();
     let times = scene.output_times();
-    let integ = integrator(scene, setup.model.grid.dx);
+    let integ = integrator(scene, setup.min_dx());
     let mut rec = levee_solvers::Recorder::default();
     let mut outcome = integ.integrate(
         &Problem {
-            system: &setup.model,
+            system: setup.system(),
             y0: &y0,
             t0: 0.0,
             t_end: scene.t_end,

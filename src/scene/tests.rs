@@ -72,6 +72,10 @@ fn to_toml_round_trips() {
         dx: None,
         symmetric: false,
         mirror: false,
+        mesh: MeshKind::Moving,
+        mesh_relax: 2e-3,
+        mesh_liquid_fraction: 0.5,
+        mesh_match: 1.5,
     };
     s.solver.method = Method::Rk4;
     s.output.file = Some(PathBuf::from("out/run.h5"));

@@ -121,6 +121,25 @@ pub struct Domain {
     pub symmetric: bool,
     /// Solve only `x > 0` with a mirror (zero-flux) condition at `x = 0`.
     pub mirror: bool,
+    /// `"uniform"` (the paper's fixed grid) or `"moving"` (nodes follow the liquid fronts).
+    pub mesh: MeshKind,
+    /// Relaxation time of the moving mesh's nodes.
+    pub mesh_relax: f64,
+    /// Fraction of the moving mesh's cells between the fronts.
+    pub mesh_liquid_fraction: f64,
+    /// First film cell over last liquid cell of the initial moving mesh.
+    pub mesh_match: f64,
+}
+
+/// The mesh the model is solved on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum MeshKind {
+    /// `"uniform"`: the fixed grid of Appendix A.
+    #[default]
+    Uniform,
+    /// `"moving"`: conservative ALE finite volumes on nodes that follow the liquid fronts.
+    Moving,
 }
 
 /// `[regularisation]`: the two regularisations of Appendix A.
@@ -234,6 +253,10 @@ struct DomainToml {
     dx: Option<Num>,
     symmetric: Option<bool>,
     mirror: Option<bool>,
+    mesh: Option<MeshKind>,
+    mesh_relax: Option<Num>,
+    mesh_liquid_fraction: Option<Num>,
+    mesh_match: Option<Num>,
 }
 
 impl Domain {
@@ -269,6 +292,12 @@ impl From<DomainToml> for Domain {
             dx,
             symmetric: raw.symmetric.unwrap_or(default.symmetric),
             mirror: raw.mirror.unwrap_or(default.mirror),
+            mesh: raw.mesh.unwrap_or(default.mesh),
+            mesh_relax: raw.mesh_relax.map_or(default.mesh_relax, |n| n.0),
+            mesh_liquid_fraction: raw
+                .mesh_liquid_fraction
+                .map_or(default.mesh_liquid_fraction, |n| n.0),
+            mesh_match: raw.mesh_match.map_or(default.mesh_match, |n| n.0),
         }
     }
 }

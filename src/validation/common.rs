@@ -92,7 +92,7 @@ pub fn solve_setup(
     let clock = Instant::now();
     let outcome = integ.integrate(
         &Problem {
-            system: &setup.model,
+            system: setup.system(),
             y0,
             t0: 0.0,
             t_end,

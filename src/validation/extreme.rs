@@ -216,7 +216,7 @@ pub fn run_case(name: &str, scene: &Scene, wall_limit_s: f64) -> Result<CaseResu
     let setup = Setup::new(scene).map_err(|e| format!("{name}: {e}"))?;
     let y0 = setup.y0();
     let times = scene.output_times();
-    let integ = integrator(scene, setup.model.grid.dx);
+    let integ = integrator(scene, setup.min_dx());
     let mut watch = Watch {
         min_h_u: f64::INFINITY,
         min_h_l: f64::INFINITY,
@@ -229,7 +229,7 @@ pub fn run_case(name: &str, scene: &Scene, wall_limit_s: f64) -> Result<CaseResu
     let clock = Instant::now();
     let outcome = integ.integrate(
         &Problem {
-            system: &setup.model,
+            system: setup.system(),
             y0: &y0,
             t0: 0.0,
             t_end: scene.t_end,

@@ -5,7 +5,7 @@ use super::cases::Case;
 use super::common::{completed, scene_for, solve};
 use super::report::{CaseResult, Table, Val};
 use crate::model::physics::flux::LocalSpeed;
-use crate::model::TwoLayerModel;
+use crate::model::GenericRhs;
 use crate::run::integrator;
 use levee_solvers::OdeSystem;
 
@@ -22,18 +22,23 @@ fn untie(y: &mut [f64]) {
 }
 
 /// Worst relative column error (max over rows of |J − J_FD| / max |J_col|) of the analytic
-/// Jacobian against central differences of the right-hand side evaluated in double-double
-/// arithmetic ([`super::double_double`]), step `1e-12 max(|y_j|, 1e-3)`: the floor keeps
-/// the oracle's round-off (`~1e-32 |f| / h`) small in film columns next to a fast-flowing
-/// deposit (with a floor at the film, 1e-5, it reached 1e-9 there on annuli, growing as 1/h).
-pub fn jacobian_dd_error(m: &TwoLayerModel, y: &[f64]) -> f64 {
+/// Jacobian against differences of the right-hand side evaluated in double-double arithmetic
+/// ([`super::double_double`]), step `1e-12 max(|y_j|, 1e-3)` — the floor keeps the oracle's
+/// round-off (`~1e-32 |f| / h`) small in film columns next to a fast-flowing deposit (with a
+/// floor at the film, 1e-5, it reached 1e-9 there on annuli, growing as 1/h): central
+/// differences, or the nearer second-order one-sided difference where the step straddles a
+/// switching point (a limiter branch, the upwind side of a moving node at rest), since the
+/// analytic entry there is one side's.
+pub fn jacobian_dd_error<M: OdeSystem + GenericRhs>(m: &M, y: &[f64]) -> f64 {
     use super::double_double::DoubleDouble as Dd;
     let n = m.len();
     let p = m.jacobian_pattern();
     let mut vals = vec![0.0; p.nnz()];
     m.jacobian_inplace(y, &mut vals);
     let base: Vec<Dd> = y.iter().map(|&v| Dd::from(v)).collect();
-    let (mut fp, mut fm) = (base.clone(), base.clone());
+    let (mut fp, mut fm, mut f0) = (base.clone(), base.clone(), base.clone());
+    let (mut fp2, mut fm2) = (base.clone(), base.clone());
+    m.rhs_generic(&base, &mut f0);
     let mut yy = base.clone();
     let mut worst: f64 = 0.0;
     for col in 0..n {
@@ -50,10 +55,21 @@ pub fn jacobian_dd_error(m: &TwoLayerModel, y: &[f64]) -> f64 {
         m.rhs_generic(&yy, &mut fp);
         yy[col] = base[col] - Dd::from(h);
         m.rhs_generic(&yy, &mut fm);
+        yy[col] = base[col] + Dd::from(2.0 * h);
+        m.rhs_generic(&yy, &mut fp2);
+        yy[col] = base[col] - Dd::from(2.0 * h);
+        m.rhs_generic(&yy, &mut fm2);
         yy[col] = base[col];
         for r in 0..n {
-            let fd = (fp[r] - fm[r]).to_f64() / (2.0 * h);
-            worst = worst.max((ja[r] - fd).abs() / scale);
+            let central = (fp[r] - fm[r]).to_f64() / (2.0 * h);
+            let (three, four) = (Dd::from(3.0) * f0[r], Dd::from(4.0));
+            let right = (four * fp[r] - three - fp2[r]).to_f64() / (2.0 * h);
+            let left = (three - four * fm[r] + fm2[r]).to_f64() / (2.0 * h);
+            let e = [central, right, left]
+                .iter()
+                .map(|d| (ja[r] - d).abs())
+                .fold(f64::INFINITY, f64::min);
+            worst = worst.max(e / scale);
         }
     }
     worst

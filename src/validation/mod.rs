@@ -14,6 +14,7 @@ pub mod double_double;
 pub mod extreme;
 pub mod huppert;
 pub mod jacobian;
+pub mod mesh_study;
 pub mod plots;
 pub mod report;
 pub mod saved;

@@ -123,17 +123,74 @@ fn limit<R: Real>(kind: Limiter, a: R, b: R) -> R {
     }
 }
 
+/// The limited states either side of a face and the free-surface slope across it.
+#[derive(Debug, Clone, Copy)]
+pub struct FaceStates<R> {
+    /// `(h_u, h_l)` of the left state `w⁻`.
+    pub um: R,
+    pub lm: R,
+    /// `(h_u, h_l)` of the right state `w⁺`.
+    pub up: R,
+    pub lp: R,
+    /// Free-surface slope `s` across the face.
+    pub s: R,
+}
+
+impl<R: Real> FaceStates<R> {
+    /// States on the uniform grid from the stencil
+    /// `w = [u_{j−1}, l_{j−1}, u_j, l_j, u_{j+1}, l_{j+1}, u_{j+2}, l_{j+2}]`
+    /// (undivided minmod differences, slope over `Δx`).
+    #[inline]
+    pub fn uniform(p: &FluxParams, w: &[R; STENCIL]) -> Self {
+        let half = |x: R| x.scale(0.5);
+        let lim = |a: R, b: R| limit(p.limiter, a, b);
+        FaceStates {
+            um: w[2] + half(lim(w[2] - w[0], w[4] - w[2])),
+            lm: w[3] + half(lim(w[3] - w[1], w[5] - w[3])),
+            up: w[4] - half(lim(w[4] - w[2], w[6] - w[4])),
+            lp: w[5] - half(lim(w[5] - w[3], w[7] - w[5])),
+            s: ((w[4] + w[5]) - (w[2] + w[3])).scale(1.0 / p.dx),
+        }
+    }
+
+    /// States on a non-uniform mesh: the same stencil `w`, cell centres `xc` and widths `dx`
+    /// of cells `j−1 … j+2`. Divided differences are limited and extrapolated by half a cell,
+    /// so each state still lies between the neighbouring cell values.
+    #[inline]
+    pub fn nonuniform(limiter: Limiter, w: &[R; STENCIL], xc: &[R; 4], dx: &[R; 4]) -> Self {
+        let inv = [
+            (xc[1] - xc[0]).recip(),
+            (xc[2] - xc[1]).recip(),
+            (xc[3] - xc[2]).recip(),
+        ];
+        let slope = |c: usize, comp: usize| {
+            let a = (w[2 * c + comp] - w[2 * c - 2 + comp]) * inv[c - 1];
+            let b = (w[2 * c + 2 + comp] - w[2 * c + comp]) * inv[c];
+            limit(limiter, a, b)
+        };
+        let (h1, h2) = (dx[1].scale(0.5), dx[2].scale(0.5));
+        FaceStates {
+            um: w[2] + slope(1, 0) * h1,
+            lm: w[3] + slope(1, 1) * h1,
+            up: w[4] - slope(2, 0) * h2,
+            lp: w[5] - slope(2, 1) * h2,
+            s: ((w[4] + w[5]) - (w[2] + w[3])) * inv[1],
+        }
+    }
+}
+
 /// `(Q_u, Q_l)` at face `j+½` from the stencil
-/// `w = [u_{j−1}, l_{j−1}, u_j, l_j, u_{j+1}, l_{j+1}, u_{j+2}, l_{j+2}]`.
+/// `w = [u_{j−1}, l_{j−1}, u_j, l_j, u_{j+1}, l_{j+1}, u_{j+2}, l_{j+2}]` on the uniform grid.
 #[inline]
 pub fn face_flux<R: Real>(p: &FluxParams, w: &[R; STENCIL]) -> (R, R) {
+    kt_flux(p, &FaceStates::uniform(p, w))
+}
+
+/// The Kurganov–Tadmor flux `(Q_u, Q_l)` from the face states (the formula at the top).
+#[inline]
+pub fn kt_flux<R: Real>(p: &FluxParams, st: &FaceStates<R>) -> (R, R) {
     let half = |x: R| x.scale(0.5);
-    let lim = |a: R, b: R| limit(p.limiter, a, b);
-    let um = w[2] + half(lim(w[2] - w[0], w[4] - w[2]));
-    let lm = w[3] + half(lim(w[3] - w[1], w[5] - w[3]));
-    let up = w[4] - half(lim(w[4] - w[2], w[6] - w[4]));
-    let lp = w[5] - half(lim(w[5] - w[3], w[7] - w[5]));
-    let s = ((w[4] + w[5]) - (w[2] + w[3])).scale(1.0 / p.dx);
+    let FaceStates { um, lm, up, lp, s } = *st;
     let f = p.yield_fn.eval(s);
     let alpha = p.alpha;
     let g_u = |u: R, l: R| -(dragged_mobility(u, l) * f) - (viscous_mobility(u) * s).scale(alpha);

@@ -1,0 +1,97 @@
+//! Steps per decade of time for a scene (diagnosing where a run's steps go).
+//! `cargo run --release --example step_log -- SCENE.toml [--set k=v]...`
+use levee::run::Setup;
+use levee::scene::Scene;
+use levee_solvers::{Observer, Problem, Statistics};
+use std::ops::ControlFlow;
+
+struct Log(Vec<(f64, f64, u64)>, Vec<(f64, Vec<f64>)>, f64);
+impl Observer for Log {
+    fn output(&mut self, _t: f64, _y: &[f64]) -> Result<(), String> {
+        Ok(())
+    }
+    fn step(&mut self, t: f64, h: f64, y: &[f64], s: &Statistics) -> ControlFlow<()> {
+        self.0.push((t, h, s.newton_failures));
+        if s.steps % 500 == 0 {
+            eprintln!(
+                "step {} t {t:.3e} h {h:.2e} Newton failures {}",
+                s.steps, s.newton_failures
+            );
+        }
+        if t >= self.2 {
+            self.1.push((t, y.to_vec()));
+            self.2 = t * 10f64.sqrt();
+        }
+        ControlFlow::Continue(())
+    }
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let mut sets = Vec::new();
+    let mut path = None;
+    let mut it = args.iter();
+    while let Some(a) = it.next() {
+        if a == "--set" {
+            sets.push(it.next().unwrap().clone());
+        } else {
+            path = Some(a.clone());
+        }
+    }
+    let scene = match path {
+        Some(p) => Scene::from_file(std::path::Path::new(&p), &sets).unwrap(),
+        None => Scene::from_toml_str("", &sets).unwrap(),
+    };
+    let setup = Setup::new(&scene).unwrap();
+    let y0 = setup.y0();
+    let integ = levee::run::integrator(&scene, setup.min_dx());
+    let mut log = Log(Vec::new(), Vec::new(), 1e-6);
+    let out = integ.integrate(
+        &Problem {
+            system: setup.system(),
+            y0: &y0,
+            t0: 0.0,
+            t_end: scene.t_end,
+            output_times: &[],
+        },
+        &mut log,
+    );
+    println!(
+        "{} steps, {:.2} s, status {}",
+        out.stats.steps, out.stats.wall_seconds, out.status
+    );
+    for (t, y) in &log.1 {
+        if let Some(x) = setup.mesh_nodes(y) {
+            let k = *setup.moving.as_ref().unwrap().knots().last().unwrap();
+            let full = setup.expand(y);
+            let (hu, _) = levee::model::TwoLayerModel::unpack(&full);
+            let ext = hu.iter().rposition(|&h| h > 1e-3).unwrap_or(0);
+            let g = &setup.grid;
+            println!("t {t:.2e}: knot x = {:.4}, widths behind/ahead {:.4} {:.4}, min width {:.2e}, h_u > 1e-3 up to x = {:.3}",
+                x[k], x[k] - x[k - 1], x[k + 1] - x[k],
+                x.windows(2).map(|w| w[1] - w[0]).fold(f64::INFINITY, f64::min), g.x[ext]);
+        }
+    }
+    let mut lo = 1e-8;
+    while lo < scene.t_end {
+        let hi = lo * 10.0;
+        let sel: Vec<_> = log
+            .0
+            .iter()
+            .filter(|(t, _, _)| *t > lo && *t <= hi)
+            .collect();
+        if !sel.is_empty() {
+            let nf = sel.last().unwrap().2 - sel.first().unwrap().2;
+            println!(
+                "t in ({lo:.0e}, {hi:.0e}]: {:6} steps, Newton failures {nf:5}, median h/t {:.2e}",
+                sel.len(),
+                {
+                    let mut r: Vec<f64> = sel.iter().map(|(t, h, _)| h / t).collect();
+                    r.sort_by(f64::total_cmp);
+                    r[r.len() / 2]
+                }
+            );
+        }
+        lo = hi;
+    }
+}

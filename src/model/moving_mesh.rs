@@ -1,0 +1,711 @@
+//! The two-layer model on a mesh that moves with the liquid front (conservative ALE finite
+//! volumes).
+//!
+//! On a fixed grid the liquid front crosses the cells one by one, and every arrival — the
+//! cell's thickness rising from the film like `(t − t_a)^{1/3}` — costs the error control ~20
+//! steps, so the step count grows like `N`. Here the mesh nodes are unknowns of the same ODE
+//! system, and one node per front (a *knot*) moves so that no liquid crosses it: the front
+//! never reaches a new cell.
+//!
+//! **States.** Per cell `c` (interleaved, so the Jacobian is banded):
+//! `(q_u,c, q_l,c, x_{c+1})` with the cell contents `q = Δx_c h_c / Δ_ref` (`Δ_ref` the mean
+//! cell width) and the cell's right node. The end nodes are fixed (the last cell's node slot
+//! has zero rate). The contents obey, exactly as finite volumes in ALE form,
+//!
+//! ```text
+//! dq_c/dt = −(F_{c+1} − F_c) / Δ_ref,    F_i = Q_i − (V_i⁺ w_i⁺ + V_i⁻ w_i⁻)
+//! ```
+//!
+//! with `Q_i` the Kurganov–Tadmor flux at node `i` on the non-uniform mesh, `V_i = dx_i/dt`, and
+//! the material the moving node sweeps taken upwind relative to its motion (`w⁺`, the limited
+//! state of the cell it moves into, when `V > 0`), which keeps every term positivity-preserving.
+//! `Σ q_c Δ_ref` of each layer is a linear invariant: conserved to round-off whatever the node
+//! velocities are.
+//!
+//! **Node velocities.** A knot `k` moves with `V = Q_u / w_u⁺` (or `/ w_u⁻` when `Q_u < 0`), so
+//! that `F_u = 0`: the liquid behind it is a material volume. It is slowed smoothly to rest
+//! before it comes within a guard distance of a wall. Every other node relaxes towards
+//! equidistribution of a fixed cell weight `ρ_c` within its zone (a moving-mesh PDE of
+//! Huang & Russell's MMPDE5 type, discretised in the node index):
+//!
+//! ```text
+//! V_i = (ρ_i Δ_i − ρ_{i−1} Δ_{i−1}) / (½(ρ_i + ρ_{i−1}) τ_z),   τ_z = π² τ / n_z²
+//! ```
+//!
+//! so that the slowest mode of a zone of `n_z` cells relaxes in time `τ` (`mesh_relax`) and the
+//! zone's cells keep their order (no tangling). Cells are uniform (`ρ = 1`) in the liquid zone
+//! between the knots and geometrically graded (`ρ_c = r^{−d}`, `d` cells from the knot) in the
+//! film zones between a knot and a wall, matched at the knot at the start.
+//!
+//! **Jacobian.** Every node `i` contributes three functions, `F_u, F_l, V`, of the 13 unknowns
+//! of cells `i−2 … i+1` and nodes `i−2 … i+2`; they are written once in generic [`Real`]
+//! arithmetic and differentiated exactly on `Dual<13>`. The pattern is a band of ±8.
+
+use crate::model::physics::flux::{kt_flux, FaceStates, FluxParams, STENCIL};
+use crate::model::physics::real::{Dual, Real};
+use crate::model::GenericRhs;
+use levee_solvers::{JacobianPattern, OdeSystem};
+
+/// Unknowns per cell: `q_u`, `q_l`, right node.
+const PER_CELL: usize = 3;
+/// Unknowns of one node's terms (cells `i−2 … i+1`, nodes `i−2 … i+2`).
+const WINDOW: usize = 13;
+
+/// The role of a mesh node.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum NodeKind {
+    /// A wall (end of the solved domain): never moves.
+    Fixed,
+    /// Follows the liquid front (no liquid crosses it), at rest within `guard` of `lo`/`hi`.
+    Knot { lo: f64, hi: f64 },
+    /// Relaxes towards equidistribution of the cell weights within its zone.
+    Relax { rate: f64 },
+}
+
+/// How to lay out the moving mesh on `[a, b]`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MeshLayout {
+    /// Ends of the solved domain.
+    pub a: f64,
+    pub b: f64,
+    /// Number of cells.
+    pub cells: usize,
+    /// Initial front positions (one or two, inside `(a, b)`, increasing).
+    pub fronts: Vec<f64>,
+    /// Whether `a` is a symmetry line (mirror half-domain): then no film zone on the left.
+    pub mirror_left: bool,
+    /// Fraction of the cells in the liquid zone(s) between/behind the knots.
+    pub liquid_fraction: f64,
+    /// First film cell over last liquid cell at the start.
+    pub match_ratio: f64,
+    /// Relaxation time `τ` of the slowest mode of each zone.
+    pub relax_time: f64,
+    /// A knot comes to rest this far from a wall or from the deposit centre.
+    pub guard: f64,
+}
+
+/// The semi-discrete two-layer model on a moving mesh.
+#[derive(Debug, Clone)]
+pub struct MovingMeshModel {
+    pub flux: FluxParams,
+    a: f64,
+    b: f64,
+    cells: usize,
+    dref: f64,
+    /// Per node `0..=N`: its role.
+    kinds: Vec<NodeKind>,
+    /// Per cell: equidistribution weight `ρ_c`.
+    weight: Vec<f64>,
+    /// Initial node positions.
+    nodes0: Vec<f64>,
+    pattern: JacobianPattern,
+    /// Per node `1..N−1` (index `i − 1`), value positions of `(row, window slot)`.
+    positions: Vec<[[usize; WINDOW]; 5]>,
+}
+
+/// `r` with `d0 (r^n − 1)/(r − 1) = w` (geometric cells from `d0` filling width `w`).
+fn grading_ratio(d0: f64, n: usize, w: f64) -> f64 {
+    let total = |r: f64| {
+        if (r - 1.0).abs() < 1e-12 {
+            d0 * n as f64
+        } else {
+            d0 * (r.powi(n as i32) - 1.0) / (r - 1.0)
+        }
+    };
+    let (mut lo, mut hi) = (0.5f64, 2.0f64);
+    while total(hi) < w {
+        hi *= 2.0;
+    }
+    while total(lo) > w {
+        lo *= 0.5;
+    }
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if total(mid) < w {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+/// Node positions, node kinds and cell weights of an initial mesh.
+type InitialMesh = (Vec<f64>, Vec<NodeKind>, Vec<f64>);
+
+impl MeshLayout {
+    /// Node positions, node kinds and cell weights of the initial mesh.
+    fn build(&self) -> Result<InitialMesh, String> {
+        let n = self.cells;
+        let (a, b) = (self.a, self.b);
+        match (self.fronts.len(), self.mirror_left) {
+            (1, true) | (2, false) => {}
+            _ => {
+                return Err(
+                    "the moving mesh needs one front on a half-domain, two on the whole domain"
+                        .into(),
+                )
+            }
+        }
+        for &f in &self.fronts {
+            if !(f > a + self.guard && f < b - 2.0 * self.guard) {
+                return Err(format!(
+                    "domain.mesh = \"moving\": the deposit edge x = {f} must lie inside ({}, {}) (a guard of {} from the walls)",
+                    a + self.guard,
+                    b - 2.0 * self.guard,
+                    self.guard
+                ));
+            }
+        }
+        let zone_rate = |cells: usize| {
+            (cells * cells) as f64 / (std::f64::consts::PI.powi(2) * self.relax_time)
+        };
+        let relax = |rate: f64| NodeKind::Relax { rate };
+        let mut x = Vec::with_capacity(n + 1);
+        let mut kinds = Vec::with_capacity(n + 1);
+        let mut weight = Vec::with_capacity(n);
+        if self.mirror_left {
+            let na = ((self.liquid_fraction * n as f64).round() as usize).clamp(4, n - 4);
+            let nb = n - na;
+            let kf = self.fronts[0];
+            let da = (kf - a) / na as f64;
+            let r = grading_ratio(self.match_ratio * da, nb, b - kf);
+            for i in 0..=na {
+                x.push(a + da * i as f64);
+            }
+            let mut d = self.match_ratio * da;
+            for _ in 0..nb {
+                let last = *x.last().unwrap();
+                x.push(last + d);
+                d *= r;
+            }
+            x[n] = b;
+            kinds.push(NodeKind::Fixed);
+            for i in 1..n {
+                kinds.push(if i == na {
+                    NodeKind::Knot {
+                        lo: a + self.guard,
+                        hi: b - self.guard,
+                    }
+                } else {
+                    relax(zone_rate(if i < na { na } else { nb }))
+                });
+            }
+            kinds.push(NodeKind::Fixed);
+            for c in 0..n {
+                weight.push(if c < na {
+                    1.0
+                } else {
+                    r.powi(-((c - na) as i32))
+                });
+            }
+        } else {
+            let na =
+                (((self.liquid_fraction * n as f64) / 2.0).round() as usize * 2).clamp(4, n - 8);
+            let nl = (n - na) / 2;
+            let nr = n - na - nl;
+            let (kl, kr) = (self.fronts[0], self.fronts[1]);
+            let da = (kr - kl) / na as f64;
+            let rl = grading_ratio(self.match_ratio * da, nl, kl - a);
+            let rr = grading_ratio(self.match_ratio * da, nr, b - kr);
+            // left film zone, built from the knot outwards
+            let mut left = vec![kl];
+            let mut d = self.match_ratio * da;
+            for _ in 0..nl {
+                let last = *left.last().unwrap();
+                left.push(last - d);
+                d *= rl;
+            }
+            left.reverse();
+            left[0] = a;
+            x.extend_from_slice(&left);
+            for i in 1..=na {
+                x.push(kl + da * i as f64);
+            }
+            let mut d = self.match_ratio * da;
+            for _ in 0..nr {
+                let last = *x.last().unwrap();
+                x.push(last + d);
+                d *= rr;
+            }
+            x[n] = b;
+            let mid = 0.5 * (kl + kr);
+            kinds.push(NodeKind::Fixed);
+            for i in 1..n {
+                kinds.push(if i == nl {
+                    NodeKind::Knot {
+                        lo: a + self.guard,
+                        hi: mid - self.guard,
+                    }
+                } else if i == nl + na {
+                    NodeKind::Knot {
+                        lo: mid + self.guard,
+                        hi: b - self.guard,
+                    }
+                } else {
+                    let z = if i < nl {
+                        nl
+                    } else if i < nl + na {
+                        na
+                    } else {
+                        nr
+                    };
+                    relax(zone_rate(z))
+                });
+            }
+            kinds.push(NodeKind::Fixed);
+            for c in 0..n {
+                weight.push(if c < nl {
+                    rl.powi(-((nl - 1 - c) as i32))
+                } else if c < nl + na {
+                    1.0
+                } else {
+                    rr.powi(-((c - nl - na) as i32))
+                });
+            }
+        }
+        if x.windows(2).any(|w| !(w[1] > w[0])) {
+            return Err("domain.mesh = \"moving\": the initial mesh is not increasing (too few cells for the film zones)".into());
+        }
+        Ok((x, kinds, weight))
+    }
+}
+
+impl MovingMeshModel {
+    /// The model on the initial mesh of `layout`.
+    pub fn new(layout: &MeshLayout, flux: FluxParams) -> Result<Self, String> {
+        let (nodes0, kinds, weight) = layout.build()?;
+        let n = layout.cells;
+        let len = PER_CELL * n;
+        // pattern: every node's window feeds the rows of its two cells and its own node row
+        let mut cols: Vec<Vec<usize>> = vec![Vec::new(); len];
+        for i in 1..n {
+            let rows = Self::rows_of(i);
+            for s in 0..WINDOW {
+                if let Some(g) = Self::global(i, s, n) {
+                    cols[g].extend_from_slice(&rows);
+                }
+            }
+        }
+        for (c, col) in cols.iter_mut().enumerate() {
+            col.push(c);
+            col.sort_unstable();
+            col.dedup();
+        }
+        let mut col_ptr = vec![0];
+        let mut row_idx = Vec::new();
+        for col in &cols {
+            row_idx.extend_from_slice(col);
+            col_ptr.push(row_idx.len());
+        }
+        let pattern = JacobianPattern {
+            n: len,
+            col_ptr,
+            row_idx,
+        };
+        let mut positions = Vec::with_capacity(n - 1);
+        for i in 1..n {
+            let rows = Self::rows_of(i);
+            let mut pos = [[usize::MAX; WINDOW]; 5];
+            for (r, &row) in rows.iter().enumerate() {
+                for s in 0..WINDOW {
+                    if let Some(g) = Self::global(i, s, n) {
+                        pos[r][s] = pattern.position(row, g).expect("in pattern");
+                    }
+                }
+            }
+            positions.push(pos);
+        }
+        Ok(MovingMeshModel {
+            flux,
+            a: layout.a,
+            b: layout.b,
+            cells: n,
+            dref: (layout.b - layout.a) / n as f64,
+            kinds,
+            weight,
+            nodes0,
+            pattern,
+            positions,
+        })
+    }
+
+    /// Rows fed by node `i`: `q_u, q_l` of cell `i−1`, of cell `i`, and node `i`'s own row.
+    fn rows_of(i: usize) -> [usize; 5] {
+        let (l, r) = (PER_CELL * (i - 1), PER_CELL * i);
+        [l, l + 1, r, r + 1, PER_CELL * (i - 1) + 2]
+    }
+
+    /// Global index of window slot `s` of node `i` (window starts at `3i − 7`), if it is an
+    /// unknown (not outside the state, not the fixed last node).
+    #[inline]
+    fn global(i: usize, s: usize, n: usize) -> Option<usize> {
+        let g = (PER_CELL * i + s) as isize - 7;
+        (g >= 0 && (g as usize) < PER_CELL * n && g as usize != PER_CELL * n - 1)
+            .then_some(g as usize)
+    }
+
+    pub fn cells(&self) -> usize {
+        self.cells
+    }
+
+    /// Node positions `x_0 … x_N` of a state.
+    pub fn nodes(&self, y: &[f64]) -> Vec<f64> {
+        let mut x = Vec::with_capacity(self.cells + 1);
+        x.push(self.a);
+        for c in 0..self.cells - 1 {
+            x.push(y[PER_CELL * c + 2]);
+        }
+        x.push(self.b);
+        x
+    }
+
+    /// Indices of the knots (the nodes that follow the fronts).
+    pub fn knots(&self) -> Vec<usize> {
+        (0..self.kinds.len())
+            .filter(|&i| matches!(self.kinds[i], NodeKind::Knot { .. }))
+            .collect()
+    }
+
+    /// Initial node positions.
+    pub fn initial_nodes(&self) -> &[f64] {
+        &self.nodes0
+    }
+
+    /// The state with cell averages `(h_u, h_l)` on the initial mesh.
+    pub fn pack(&self, h_u: &[f64], h_l: &[f64]) -> Vec<f64> {
+        let mut y = vec![0.0; PER_CELL * self.cells];
+        for c in 0..self.cells {
+            let w = (self.nodes0[c + 1] - self.nodes0[c]) / self.dref;
+            y[PER_CELL * c] = h_u[c] * w;
+            y[PER_CELL * c + 1] = h_l[c] * w;
+            y[PER_CELL * c + 2] = self.nodes0[c + 1];
+        }
+        y
+    }
+
+    /// Node positions and cell averages `(h_u, h_l)` of a state.
+    pub fn unpack(&self, y: &[f64]) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+        let x = self.nodes(y);
+        let mut h_u = Vec::with_capacity(self.cells);
+        let mut h_l = Vec::with_capacity(self.cells);
+        for c in 0..self.cells {
+            let w = self.dref / (x[c + 1] - x[c]);
+            h_u.push(y[PER_CELL * c] * w);
+            h_l.push(y[PER_CELL * c + 1] * w);
+        }
+        (x, h_u, h_l)
+    }
+
+    /// Smallest cell width of a state.
+    pub fn min_width(&self, y: &[f64]) -> f64 {
+        self.nodes(y)
+            .windows(2)
+            .map(|w| w[1] - w[0])
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// `F_u, F_l, V` of node `i` (1 ≤ i ≤ N−1) from accessors of the contents `q(cell, comp)`
+    /// (cells `i−2 … i+1`, mirrored beyond the ends) and node positions `x(node)`
+    /// (nodes `i−2 … i+2`, mirrored beyond the ends).
+    #[inline]
+    fn node_terms<R: Real>(
+        &self,
+        i: usize,
+        q: impl Fn(usize, usize) -> R,
+        x: impl Fn(usize) -> R,
+    ) -> [R; 3] {
+        let n = self.cells as isize;
+        let (a, b) = (self.a, self.b);
+        // node positions with mirror images beyond the walls
+        let node = |k: isize| -> R {
+            if k < 0 {
+                R::cst(2.0 * a) - x((-k) as usize)
+            } else if k > n {
+                R::cst(2.0 * b) - x((2 * n - k) as usize)
+            } else {
+                x(k as usize)
+            }
+        };
+        let cell = |c: isize| -> usize {
+            if c < 0 {
+                (-c - 1) as usize
+            } else if c >= n {
+                (2 * n - 1 - c) as usize
+            } else {
+                c as usize
+            }
+        };
+        let ii = i as isize;
+        let xs: [R; 5] = std::array::from_fn(|k| node(ii - 2 + k as isize));
+        let mut w = [R::cst(0.0); STENCIL];
+        let mut xc = [R::cst(0.0); 4];
+        let mut dx = [R::cst(0.0); 4];
+        for k in 0..4 {
+            let c = cell(ii - 2 + k as isize);
+            let width = xs[k + 1] - xs[k];
+            let inv = width.recip().scale(self.dref);
+            w[2 * k] = q(c, 0) * inv;
+            w[2 * k + 1] = q(c, 1) * inv;
+            xc[k] = (xs[k] + xs[k + 1]).scale(0.5);
+            dx[k] = width;
+        }
+        let st = FaceStates::nonuniform(self.flux.limiter, &w, &xc, &dx);
+        let (qu, ql) = kt_flux(&self.flux, &st);
+        let v = match self.kinds[i] {
+            NodeKind::Fixed => R::cst(0.0),
+            NodeKind::Knot { lo, hi } => {
+                let carried = if qu.re() >= 0.0 { st.up } else { st.um };
+                let speed = qu * carried.recip();
+                speed * guard_factor(xs[2], lo, hi, speed.re())
+            }
+            NodeKind::Relax { rate } => {
+                let (wl, wr) = (self.weight[i - 1], self.weight[i]);
+                ((xs[3] - xs[2]).scale(wr) - (xs[2] - xs[1]).scale(wl))
+                    .scale(2.0 * rate / (wl + wr))
+            }
+        };
+        let pos = |v: R| if v.re() > 0.0 { v } else { R::cst(0.0) };
+        let neg = |v: R| if v.re() < 0.0 { v } else { R::cst(0.0) };
+        let f_u = qu - (pos(v) * st.up + neg(v) * st.um);
+        let f_l = ql - (pos(v) * st.lp + neg(v) * st.lm);
+        [f_u, f_l, v]
+    }
+}
+
+impl GenericRhs for MovingMeshModel {
+    fn rhs_generic<R: Real>(&self, y: &[R], dydt: &mut [R]) {
+        let n = self.cells;
+        let inv = 1.0 / self.dref;
+        let zero = R::cst(0.0);
+        let (a, b) = (self.a, self.b);
+        let x = |k: usize| -> R {
+            if k == 0 {
+                R::cst(a)
+            } else if k == n {
+                R::cst(b)
+            } else {
+                y[PER_CELL * (k - 1) + 2]
+            }
+        };
+        let q = |c: usize, comp: usize| y[PER_CELL * c + comp];
+        let (mut fu_left, mut fl_left) = (zero, zero);
+        for c in 0..n {
+            let (fu, fl, v) = if c + 1 < n {
+                let [fu, fl, v] = self.node_terms(c + 1, q, x);
+                (fu, fl, v)
+            } else {
+                (zero, zero, zero)
+            };
+            dydt[PER_CELL * c] = -(fu - fu_left).scale(inv);
+            dydt[PER_CELL * c + 1] = -(fl - fl_left).scale(inv);
+            dydt[PER_CELL * c + 2] = v;
+            fu_left = fu;
+            fl_left = fl;
+        }
+    }
+}
+
+/// Smoothly brings a knot to rest as it nears `lo` (moving down) or `hi` (moving up): 1 far
+/// from them, 0 within the last tenth of the guard band.
+#[inline]
+fn guard_factor<R: Real>(x: R, lo: f64, hi: f64, direction: f64) -> R {
+    let band = 0.1 * (hi - lo).abs().max(1e-300);
+    let gap = if direction >= 0.0 {
+        R::cst(hi) - x
+    } else {
+        x - R::cst(lo)
+    };
+    let s = gap.scale(1.0 / band);
+    if s.re() >= 1.0 {
+        R::cst(1.0)
+    } else if s.re() <= 0.0 {
+        R::cst(0.0)
+    } else {
+        // C¹ smoothstep 3s² − 2s³
+        s * s * (R::cst(3.0) - s.scale(2.0))
+    }
+}
+
+impl OdeSystem for MovingMeshModel {
+    fn len(&self) -> usize {
+        PER_CELL * self.cells
+    }
+
+    fn rhs_inplace(&self, y: &[f64], dydt: &mut [f64]) {
+        self.rhs_generic(y, dydt);
+    }
+
+    fn jacobian_pattern(&self) -> JacobianPattern {
+        self.pattern.clone()
+    }
+
+    /// As on the uniform grid, `√δ` times the smallest initial cell width.
+    fn switch_scale(&self) -> Option<f64> {
+        let dmin = self
+            .nodes0
+            .windows(2)
+            .map(|w| w[1] - w[0])
+            .fold(f64::INFINITY, f64::min);
+        self.flux.yield_fn.transition_width().map(|w| w * dmin)
+    }
+
+    fn jacobian_inplace(&self, y: &[f64], values: &mut [f64]) {
+        values.iter_mut().for_each(|v| *v = 0.0);
+        let n = self.cells;
+        let inv = 1.0 / self.dref;
+        for i in 1..n {
+            let mut local = [Dual::<WINDOW>::cst(0.0); WINDOW];
+            for (s, l) in local.iter_mut().enumerate() {
+                if let Some(g) = Self::global(i, s, n) {
+                    *l = Dual::var(y[g], s);
+                }
+            }
+            let base = (PER_CELL * i) as isize - 7;
+            let slot = |g: usize| (g as isize - base) as usize;
+            let (a, b) = (self.a, self.b);
+            let x = |k: usize| {
+                if k == 0 {
+                    Dual::cst(a)
+                } else if k == n {
+                    Dual::cst(b)
+                } else {
+                    local[slot(PER_CELL * (k - 1) + 2)]
+                }
+            };
+            let q = |c: usize, comp: usize| local[slot(PER_CELL * c + comp)];
+            let [fu, fl, v] = self.node_terms(i, q, x);
+            let pos = &self.positions[i - 1];
+            for s in 0..WINDOW {
+                if pos[0][s] == usize::MAX {
+                    continue;
+                }
+                let (du, dl) = (fu.d[s] * inv, fl.d[s] * inv);
+                // F leaves cell i−1 and enters cell i
+                values[pos[0][s]] -= du;
+                values[pos[1][s]] -= dl;
+                values[pos[2][s]] += du;
+                values[pos[3][s]] += dl;
+                values[pos[4][s]] += v.d[s];
+            }
+        }
+    }
+}
+
+/// Conservative remap of cell averages `h` on `nodes` onto the cells of `target` (node
+/// positions): every target cell gets the integral of the piecewise-constant `h` over it,
+/// divided by its width, so `Σ h Δx` is the same on both (where the target covers the mesh).
+pub fn remap(nodes: &[f64], h: &[f64], target: &[f64]) -> Vec<f64> {
+    let mut out = vec![0.0; target.len() - 1];
+    let mut j = 0;
+    for (o, v) in out.iter_mut().enumerate() {
+        let (lo, hi) = (target[o], target[o + 1]);
+        while j + 1 < nodes.len() - 1 && nodes[j + 1] <= lo {
+            j += 1;
+        }
+        let mut k = j;
+        let mut acc = 0.0;
+        while k < h.len() && nodes[k] < hi {
+            let overlap = nodes[k + 1].min(hi) - nodes[k].max(lo);
+            if overlap > 0.0 {
+                acc += h[k] * overlap;
+            }
+            k += 1;
+        }
+        *v = acc / (hi - lo);
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::physics::flux::Limiter;
+    use crate::model::physics::rheology::YieldFunction;
+
+    fn model(mirror: bool) -> MovingMeshModel {
+        let layout = MeshLayout {
+            a: if mirror { 0.0 } else { -4.0 },
+            b: 4.0,
+            cells: 40,
+            fronts: if mirror { vec![1.0] } else { vec![-1.0, 1.0] },
+            mirror_left: mirror,
+            liquid_fraction: 0.6,
+            match_ratio: 0.5,
+            relax_time: 1e-2,
+            guard: 0.2,
+        };
+        let flux = FluxParams {
+            yield_fn: YieldFunction {
+                mu_s: 0.25,
+                delta: 1e-6,
+            },
+            alpha: 1.0,
+            dx: 0.1,
+            limiter: Limiter::Minmod,
+            local_speed: Default::default(),
+        };
+        MovingMeshModel::new(&layout, flux).unwrap()
+    }
+
+    /// A state with a deposit, a bumpy bed and a perturbed mesh.
+    fn state(m: &MovingMeshModel) -> Vec<f64> {
+        let x0 = m.initial_nodes().to_vec();
+        let n = m.cells();
+        let h_u: Vec<f64> = (0..n)
+            .map(|c| {
+                let xc = 0.5 * (x0[c] + x0[c + 1]);
+                1e-3 + (1.0 - xc.abs()).max(0.0) * (1.0 + 0.1 * (7.0 * xc).sin())
+            })
+            .collect();
+        let h_l: Vec<f64> = (0..n)
+            .map(|c| 1.0 + 0.05 * (3.0 * (0.5 * (x0[c] + x0[c + 1]))).cos())
+            .collect();
+        let mut y = m.pack(&h_u, &h_l);
+        for c in 0..n - 1 {
+            let dmin = (x0[c + 2] - x0[c + 1]).min(x0[c + 1] - x0[c]);
+            y[3 * c + 2] += 0.1 * dmin * ((c as f64) * 1.3).sin();
+        }
+        y
+    }
+
+    #[test]
+    fn both_layers_are_conserved_exactly() {
+        for mirror in [true, false] {
+            let m = model(mirror);
+            let y = state(&m);
+            let mut f = vec![0.0; y.len()];
+            m.rhs_inplace(&y, &mut f);
+            for comp in 0..2 {
+                let total: f64 = (0..m.cells()).map(|c| f[3 * c + comp]).sum();
+                assert!(total.abs() < 1e-13, "layer {comp}: {total}");
+            }
+        }
+    }
+
+    #[test]
+    fn initial_mesh_is_at_rest_on_a_flat_state() {
+        let m = model(true);
+        let n = m.cells();
+        let y = m.pack(&vec![1e-5; n], &vec![1.0; n]);
+        let mut f = vec![0.0; y.len()];
+        m.rhs_inplace(&y, &mut f);
+        let worst = f.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+        assert!(worst < 1e-9, "{worst}");
+    }
+
+    #[test]
+    fn remap_conserves_the_integral() {
+        let nodes = [0.0, 0.3, 0.35, 1.2, 2.0];
+        let h = [1.0, 5.0, 2.0, 0.5];
+        let target: Vec<f64> = (0..=10).map(|k| 0.2 * k as f64).collect();
+        let out = remap(&nodes, &h, &target);
+        let a: f64 = h
+            .iter()
+            .zip(nodes.windows(2))
+            .map(|(h, w)| h * (w[1] - w[0]))
+            .sum();
+        let b: f64 = out.iter().map(|v| v * 0.2).sum();
+        assert!((a - b).abs() < 1e-14, "{a} {b}");
+    }
+}

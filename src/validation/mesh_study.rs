@@ -1,0 +1,313 @@
+//! Accuracy at equal cost: the moving mesh against the uniform grid, both measured against a
+//! converged reference run (a uniform fine-grid file).
+//!
+//! For every mesh and cell count the scene is solved in memory; its outputs (on the scene's
+//! uniform output grid of the same cell count, the moving mesh remapped conservatively) are
+//! compared with the reference averaged onto that grid: the L1 distance of both layers over the
+//! deposit volume at the comparison times, and the trapped fractions, the liquid extent and the
+//! crest position at the end. Wall time and steps come from the same run.
+
+use super::common::l1_distance;
+use super::plots::Plot;
+use super::report::{Table, Val};
+use crate::analysis::diagnostics::{Diagnostics, DIAGNOSTICS};
+use crate::model::TwoLayerModel;
+use crate::output::RunFile;
+use crate::run::solve_in_memory;
+use crate::scene::{MeshKind, Scene};
+use std::path::Path;
+
+/// The reference: profiles at the comparison times and the final diagnostics.
+pub struct Reference {
+    pub cells: usize,
+    pub times: Vec<f64>,
+    /// Interleaved `(h_u, h_l)` on the reference grid at each comparison time.
+    pub states: Vec<Vec<f64>>,
+    /// Diagnostics at the last comparison time, by name.
+    pub last: Vec<(String, f64)>,
+}
+
+impl Reference {
+    /// Read the comparison `times` (each must be an output time of the file) from a run file.
+    pub fn read(path: &Path, times: &[f64]) -> Result<Reference, String> {
+        let run = RunFile::open(path).map_err(|e| e.to_string())?;
+        let mut states = Vec::new();
+        let mut last_index = 0;
+        for &t in times {
+            let i = run
+                .times
+                .iter()
+                .position(|&s| (s - t).abs() <= 1e-9 * t.abs().max(1.0))
+                .ok_or_else(|| format!("{}: no output at t = {t}", path.display()))?;
+            let (_, u, l) = RunFile::trajectory_row(path, i).map_err(|e| e.to_string())?;
+            states.push(TwoLayerModel::pack(&u, &l));
+            last_index = i;
+        }
+        let last = run
+            .diagnostics
+            .iter()
+            .map(|(n, v)| (n.clone(), v[last_index]))
+            .collect();
+        Ok(Reference {
+            cells: run.x.len(),
+            times: times.to_vec(),
+            states,
+            last,
+        })
+    }
+
+    fn diag(&self, name: &str) -> f64 {
+        self.last
+            .iter()
+            .find(|(n, _)| n == name)
+            .map_or(f64::NAN, |(_, v)| *v)
+    }
+}
+
+/// One run of the study.
+#[derive(Debug, Clone)]
+pub struct MeshRow {
+    pub mesh: MeshKind,
+    pub cells: usize,
+    pub steps: u64,
+    pub newton_failures: u64,
+    pub wall: f64,
+    /// L1 error of both layers over V at each comparison time.
+    pub errors: Vec<f64>,
+    pub below_spill: f64,
+    pub inside_crests: f64,
+    pub liquid_extent: f64,
+    pub x_c: f64,
+    pub status: String,
+}
+
+/// Average an interleaved state of `n·k` cells onto `n` cells.
+fn coarsen(fine: &[f64], k: usize) -> Vec<f64> {
+    let (u, l) = TwoLayerModel::unpack(fine);
+    let avg = |v: &[f64]| -> Vec<f64> {
+        v.chunks(k)
+            .map(|c| c.iter().sum::<f64>() / k as f64)
+            .collect()
+    };
+    TwoLayerModel::pack(&avg(&u), &avg(&l))
+}
+
+fn value(d: &Diagnostics, name: &str) -> f64 {
+    let i = DIAGNOSTICS
+        .iter()
+        .position(|(n, _, _)| *n == name)
+        .expect("known diagnostic");
+    d.values()[i]
+}
+
+/// Run `scene` with `mesh` on `cells` cells and compare it with `reference`.
+pub fn run_one(
+    scene: &Scene,
+    mesh: MeshKind,
+    cells: usize,
+    reference: &Reference,
+) -> Result<MeshRow, String> {
+    if reference.cells % cells != 0 {
+        return Err(format!(
+            "the reference's {} cells are not a multiple of {cells}",
+            reference.cells
+        ));
+    }
+    let mut s = scene.clone();
+    s.domain.mesh = mesh;
+    s.domain.cells = Some(cells);
+    s.domain.dx = None;
+    s.t_end = *reference.times.last().expect("a comparison time");
+    s.output.times = reference.times.clone();
+    s.output.per_decade = 0;
+    let (setup, outcome, rec) = solve_in_memory(&s).map_err(|e| e.to_string())?;
+    let dx = setup.grid.dx;
+    let v = setup.initial.deposit_volume;
+    let k = reference.cells / cells;
+    let mut errors = Vec::new();
+    for (t, r) in reference.times.iter().zip(&reference.states) {
+        let e = match rec.times.iter().position(|s| s == t) {
+            Some(i) => l1_distance(&rec.states[i], &coarsen(r, k), dx) / v,
+            None => f64::NAN,
+        };
+        errors.push(e);
+    }
+    let d = setup.diagnostics(&s, &outcome.y);
+    Ok(MeshRow {
+        mesh,
+        cells,
+        steps: outcome.stats.steps,
+        newton_failures: outcome.stats.newton_failures,
+        wall: outcome.stats.wall_seconds,
+        errors,
+        below_spill: value(&d, "below_spill"),
+        inside_crests: value(&d, "inside_crests"),
+        liquid_extent: value(&d, "liquid_extent"),
+        x_c: value(&d, "x_c"),
+        status: outcome.status.tag().to_string(),
+    })
+}
+
+fn mesh_name(m: MeshKind) -> &'static str {
+    match m {
+        MeshKind::Uniform => "uniform",
+        MeshKind::Moving => "moving",
+    }
+}
+
+/// The study's table (with the reference's own values in its first row) and its
+/// work–precision plot (L1 error at the last comparison time against wall time).
+pub fn report(rows: &[MeshRow], reference: &Reference) -> (Table, Plot) {
+    let mut header = vec![
+        "mesh".to_string(),
+        "N".into(),
+        "steps".into(),
+        "Newton failures".into(),
+        "wall s".into(),
+    ];
+    for t in &reference.times {
+        header.push(format!("L1/V t={t}"));
+    }
+    for h in [
+        "below_spill",
+        "Δ below_spill",
+        "inside_crests",
+        "Δ inside_crests",
+        "liquid_extent",
+        "x_c",
+        "status",
+    ] {
+        header.push(h.into());
+    }
+    let hdr: Vec<&str> = header.iter().map(String::as_str).collect();
+    let mut table = Table::new("mesh_study", &hdr);
+    let (rb, ri) = (
+        reference.diag("below_spill"),
+        reference.diag("inside_crests"),
+    );
+    let mut first = vec![
+        Val::S("reference (uniform)".into()),
+        Val::I(reference.cells as u64),
+        Val::S("".into()),
+        Val::S("".into()),
+        Val::S("".into()),
+    ];
+    first.extend(reference.times.iter().map(|_| Val::S("".into())));
+    first.extend([
+        Val::F(rb),
+        Val::S("".into()),
+        Val::F(ri),
+        Val::S("".into()),
+        Val::F(reference.diag("liquid_extent")),
+        Val::F(reference.diag("x_c")),
+        Val::S("".into()),
+    ]);
+    table.row(first);
+    let mut plot = Plot::new(
+        "mesh_study.png",
+        "moving vs uniform mesh: error against wall time",
+        "wall time (s)",
+        "L1 error / V at the end, and |Δ below_spill|",
+    );
+    plot.log_x = true;
+    plot.log_y = true;
+    for mesh in [MeshKind::Uniform, MeshKind::Moving] {
+        let sel: Vec<&MeshRow> = rows.iter().filter(|r| r.mesh == mesh).collect();
+        plot.series(
+            &format!("{} L1/V", mesh_name(mesh)),
+            sel.iter()
+                .map(|r| (r.wall, *r.errors.last().unwrap_or(&f64::NAN)))
+                .collect(),
+        );
+        plot.series(
+            &format!("{} |Δ below_spill|", mesh_name(mesh)),
+            sel.iter()
+                .map(|r| (r.wall, (r.below_spill - rb).abs()))
+                .collect(),
+        );
+    }
+    for r in rows {
+        let mut row = vec![
+            Val::S(mesh_name(r.mesh).into()),
+            Val::I(r.cells as u64),
+            Val::I(r.steps),
+            Val::I(r.newton_failures),
+            Val::F(r.wall),
+        ];
+        row.extend(r.errors.iter().map(|&e| Val::F(e)));
+        row.extend([
+            Val::F(r.below_spill),
+            Val::F(r.below_spill - rb),
+            Val::F(r.inside_crests),
+            Val::F(r.inside_crests - ri),
+            Val::F(r.liquid_extent),
+            Val::F(r.x_c),
+            Val::S(r.status.clone()),
+        ]);
+        table.row(row);
+    }
+    (table, plot)
+}
+
+/// What a mesh study runs: the scene, cell counts and meshes, and the reference file and its
+/// comparison times.
+pub struct MeshStudy {
+    pub scene: Scene,
+    pub cells: Vec<usize>,
+    pub meshes: Vec<MeshKind>,
+    pub reference: std::path::PathBuf,
+    pub times: Vec<f64>,
+}
+
+/// `levee converge --mesh-study`: every mesh × cell count, written to `out/MESH_STUDY.md` (with
+/// CSV and PNG) as each run finishes, so a stopped study keeps what it did.
+pub fn mesh_study_command(
+    study: &MeshStudy,
+    out: &Path,
+    command: &str,
+    log: &mut dyn FnMut(&str),
+) -> Result<Vec<MeshRow>, String> {
+    let MeshStudy {
+        scene,
+        cells,
+        meshes,
+        reference: reference_path,
+        times,
+    } = study;
+    let reference = Reference::read(reference_path, times)?;
+    std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
+    let mut rows = Vec::new();
+    for &n in cells.iter() {
+        for &mesh in meshes.iter() {
+            let r = run_one(scene, mesh, n, &reference)?;
+            log(&format!(
+                "{} N = {n}: {} steps, {:.2} s, L1/V {:?}, below_spill {:.4}",
+                mesh_name(mesh),
+                r.steps,
+                r.wall,
+                r.errors,
+                r.below_spill
+            ));
+            rows.push(r);
+            let (table, plot) = report(&rows, &reference);
+            let md = format!(
+                "# Moving mesh against the uniform grid\n\nCommand: `{command}` (commit {}).\n\
+                 Reference: `{}` ({} cells). Errors: L1 of both layers over the deposit volume \
+                 against the reference averaged onto each run's output grid; Δ: run minus \
+                 reference at t = {}.\n\n{}\n![work-precision](mesh_study.png)\n",
+                super::report::git_revision(),
+                reference_path.display(),
+                reference.cells,
+                times.last().copied().unwrap_or(f64::NAN),
+                table.markdown()
+            );
+            let write = |name: &str, text: &str| {
+                std::fs::write(out.join(name), text).map_err(|e| format!("{name}: {e}"))
+            };
+            write("MESH_STUDY.md", &md)?;
+            write("mesh_study.csv", &table.csv())?;
+            super::plots::render(&plot, &out.join(&plot.file))?;
+        }
+    }
+    Ok(rows)
+}
