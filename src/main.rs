@@ -238,10 +238,7 @@ fn main() -> ExitCode {
             } else {
                 levee::validation::cases::Mode::Fast
             };
-            let cmd = std::iter::once("levee".to_string())
-                .chain(std::env::args().skip(1))
-                .collect::<Vec<_>>()
-                .join(" ");
+            let cmd = command_line();
             let mut log = |s: &str| eprintln!("{s}");
             let options = levee::validation::ValidateOptions {
                 mode,
@@ -308,10 +305,7 @@ fn main() -> ExitCode {
                         return ExitCode::from(2);
                     }
                 };
-                let cmd = std::iter::once("levee".to_string())
-                    .chain(std::env::args().skip(1))
-                    .collect::<Vec<_>>()
-                    .join(" ");
+                let cmd = command_line();
                 let reference = reference.expect("clap requires --reference");
                 let mut log = |s: &str| eprintln!("{s}");
                 let study = levee::validation::mesh_study::MeshStudy {
@@ -345,10 +339,7 @@ fn main() -> ExitCode {
                     return ExitCode::from(2);
                 }
             };
-            let cmd = std::iter::once("levee".to_string())
-                .chain(std::env::args().skip(1))
-                .collect::<Vec<_>>()
-                .join(" ");
+            let cmd = command_line();
             let mut log = |s: &str| eprintln!("{s}");
             match levee::validation::converge_command(&studies, &out, &cmd, &only, resume, &mut log)
             {
@@ -505,6 +496,14 @@ fn main() -> ExitCode {
 
 /// Print a run's summary (and, if it stopped early, one paragraph saying why and what is
 /// saved); exit 0 if complete, 1 if it failed or was interrupted, 2 for bad input.
+/// The command line as typed, `levee …` (recorded in reports).
+fn command_line() -> String {
+    std::iter::once("levee".to_string())
+        .chain(std::env::args().skip(1))
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
 fn report_run(cmd: &str, result: Result<levee::run::RunSummary, RunError>) -> ExitCode {
     match result {
         Ok(summary) => {

@@ -103,6 +103,20 @@ pub struct MovingMeshModel {
     positions: Vec<[[usize; WINDOW]; 5]>,
 }
 
+/// `n` nodes beyond `from` in `direction` (±1), the first cell `d0` wide, each next `r` times
+/// wider.
+fn graded(from: f64, d0: f64, r: f64, n: usize, direction: f64) -> Vec<f64> {
+    let mut x = from;
+    let mut d = d0;
+    (0..n)
+        .map(|_| {
+            x += direction * d;
+            d *= r;
+            x
+        })
+        .collect()
+}
+
 /// `r` with `d0 (r^n − 1)/(r − 1) = w` (geometric cells from `d0` filling width `w`).
 fn grading_ratio(d0: f64, n: usize, w: f64) -> f64 {
     let total = |r: f64| {
@@ -173,12 +187,7 @@ impl MeshLayout {
             for i in 0..=na {
                 x.push(a + da * i as f64);
             }
-            let mut d = self.match_ratio * da;
-            for _ in 0..nb {
-                let last = *x.last().unwrap();
-                x.push(last + d);
-                d *= r;
-            }
+            x.extend(graded(kf, self.match_ratio * da, r, nb, 1.0));
             x[n] = b;
             kinds.push(NodeKind::Fixed);
             for i in 1..n {
@@ -209,25 +218,15 @@ impl MeshLayout {
             let rl = grading_ratio(self.match_ratio * da, nl, kl - a);
             let rr = grading_ratio(self.match_ratio * da, nr, b - kr);
             // left film zone, built from the knot outwards
-            let mut left = vec![kl];
-            let mut d = self.match_ratio * da;
-            for _ in 0..nl {
-                let last = *left.last().unwrap();
-                left.push(last - d);
-                d *= rl;
-            }
+            let mut left = graded(kl, self.match_ratio * da, rl, nl, -1.0);
             left.reverse();
             left[0] = a;
             x.extend_from_slice(&left);
+            x.push(kl);
             for i in 1..=na {
                 x.push(kl + da * i as f64);
             }
-            let mut d = self.match_ratio * da;
-            for _ in 0..nr {
-                let last = *x.last().unwrap();
-                x.push(last + d);
-                d *= rr;
-            }
+            x.extend(graded(kr, self.match_ratio * da, rr, nr, 1.0));
             x[n] = b;
             let mid = 0.5 * (kl + kr);
             kinds.push(NodeKind::Fixed);
