@@ -4,6 +4,7 @@
 
 pub mod grid;
 pub mod initial;
+pub mod mesh_layout;
 pub mod moving_mesh;
 pub mod physics;
 pub mod two_layer;

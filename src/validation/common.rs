@@ -133,11 +133,15 @@ pub fn l1_distance(a: &[f64], b: &[f64], dx: f64) -> f64 {
     a.iter().zip(b).map(|(x, y)| (x - y).abs()).sum::<f64>() * dx
 }
 
-/// Restrict a state on a grid of `2N` cells to `N` cells by averaging pairs (exact for cell
-/// averages when the coarse faces are every other fine face).
-pub fn restrict(fine: &[f64]) -> Vec<f64> {
+/// Restrict a state on a grid of `kN` cells to `N` cells by averaging runs of `k` (exact for
+/// cell averages when the coarse faces are every `k`-th fine face).
+pub fn restrict(fine: &[f64], k: usize) -> Vec<f64> {
     let (u, l) = TwoLayerModel::unpack(fine);
-    let avg = |v: &[f64]| -> Vec<f64> { v.chunks(2).map(|c| 0.5 * (c[0] + c[1])).collect() };
+    let avg = |v: &[f64]| -> Vec<f64> {
+        v.chunks(k)
+            .map(|c| c.iter().sum::<f64>() / k as f64)
+            .collect()
+    };
     TwoLayerModel::pack(&avg(&u), &avg(&l))
 }
 

@@ -7,10 +7,9 @@
 //! deposit volume at the comparison times, and the trapped fractions, the liquid extent and the
 //! crest position at the end. Wall time and steps come from the same run.
 
-use super::common::l1_distance;
+use super::common::{l1_distance, restrict};
 use super::plots::Plot;
 use super::report::{Table, Val};
-use crate::analysis::diagnostics::{Diagnostics, DIAGNOSTICS};
 use crate::model::TwoLayerModel;
 use crate::output::RunFile;
 use crate::run::solve_in_memory;
@@ -81,25 +80,6 @@ pub struct MeshRow {
     pub status: String,
 }
 
-/// Average an interleaved state of `n·k` cells onto `n` cells.
-fn coarsen(fine: &[f64], k: usize) -> Vec<f64> {
-    let (u, l) = TwoLayerModel::unpack(fine);
-    let avg = |v: &[f64]| -> Vec<f64> {
-        v.chunks(k)
-            .map(|c| c.iter().sum::<f64>() / k as f64)
-            .collect()
-    };
-    TwoLayerModel::pack(&avg(&u), &avg(&l))
-}
-
-fn value(d: &Diagnostics, name: &str) -> f64 {
-    let i = DIAGNOSTICS
-        .iter()
-        .position(|(n, _, _)| *n == name)
-        .expect("known diagnostic");
-    d.values()[i]
-}
-
 /// Run `scene` with `mesh` on `cells` cells and compare it with `reference`.
 pub fn run_one(
     scene: &Scene,
@@ -127,7 +107,7 @@ pub fn run_one(
     let mut errors = Vec::new();
     for (t, r) in reference.times.iter().zip(&reference.states) {
         let e = match rec.times.iter().position(|s| s == t) {
-            Some(i) => l1_distance(&rec.states[i], &coarsen(r, k), dx) / v,
+            Some(i) => l1_distance(&rec.states[i], &restrict(r, k), dx) / v,
             None => f64::NAN,
         };
         errors.push(e);
@@ -140,10 +120,10 @@ pub fn run_one(
         newton_failures: outcome.stats.newton_failures,
         wall: outcome.stats.wall_seconds,
         errors,
-        below_spill: value(&d, "below_spill"),
-        inside_crests: value(&d, "inside_crests"),
-        liquid_extent: value(&d, "liquid_extent"),
-        x_c: value(&d, "x_c"),
+        below_spill: d.below_spill,
+        inside_crests: d.inside_crests,
+        liquid_extent: d.liquid_extent,
+        x_c: d.x_c,
         status: outcome.status.tag().to_string(),
     })
 }

@@ -454,7 +454,7 @@ fn grid(case: &Case) -> Result<CaseResult, String> {
         let mut orders = vec![];
         for w in runs.windows(2) {
             let (c, f) = (&w[0], &w[1]);
-            let d = l1_distance(&c.2.states[ti], &restrict(&f.2.states[ti]), c.0) / c.1;
+            let d = l1_distance(&c.2.states[ti], &restrict(&f.2.states[ti], 2), c.0) / c.1;
             let p = prev.map(|pd| (pd / d).log2());
             if let Some(p) = p {
                 orders.push(p);
