@@ -118,10 +118,11 @@ fn trajectory_off_keeps_diagnostics_and_final_state() {
     let _ = std::fs::remove_file(&path);
 }
 
-/// Positivity and symmetry of a symmetric deposit through stage 1.
+/// Positivity and symmetry of a symmetric deposit through stage 1 (on the whole domain: a
+/// half-domain solve would be symmetric by construction).
 #[test]
 fn stage_one_stays_positive_and_symmetric() {
-    let scene = short_scene(&[]);
+    let scene = short_scene(&["domain.mirror=false"]);
     let (setup, out, rec) = solve_in_memory(&scene).unwrap();
     assert!(out.status.is_completed());
     let n = setup.model.cells();
@@ -151,10 +152,17 @@ fn mirror_half_domain_matches_whole_domain() {
         "solver.rtol=1e-8",
         "solver.atol=1e-10",
     ];
-    let full = short_scene(&tight);
-    let mut o: Vec<&str> = tight.to_vec();
-    o.push("domain.mirror=true");
-    let half = short_scene(&o);
+    let with = |extra: &str| {
+        let mut o: Vec<&str> = tight.to_vec();
+        o.push(extra);
+        short_scene(&o)
+    };
+    let full = with("domain.mirror=false");
+    let half = with("domain.mirror=true");
+    // "auto" (the default) takes the half-domain for this symmetric scene, the whole domain
+    // once the deposit is off centre
+    assert!(short_scene(&tight).solves_half_domain() && half.solves_half_domain());
+    assert!(!full.solves_half_domain() && !with("deposit.centre=0.5").solves_half_domain());
     let (sf, of, rf) = solve_in_memory(&full).unwrap();
     let (sh, oh, rh) = solve_in_memory(&half).unwrap();
     assert!(of.status.is_completed() && oh.status.is_completed());

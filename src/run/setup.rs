@@ -62,7 +62,7 @@ impl Setup {
             scene.bed.thickness,
         )
         .map_err(RunError::Input)?;
-        let mirror = scene.domain.mirror;
+        let mirror = scene.solves_half_domain();
         let model_grid = if mirror {
             grid.right_half()
         } else {

@@ -71,7 +71,7 @@ fn to_toml_round_trips() {
         cells: Some(1000),
         dx: None,
         symmetric: false,
-        mirror: false,
+        mirror: Mirror::Off,
         mesh: MeshKind::Moving,
         mesh_relax: 2e-3,
         mesh_liquid_fraction: 0.5,
@@ -280,6 +280,32 @@ fn validation_rules() {
     // Odd cells are fine without symmetry.
     let s = with(&["domain.cells=5001", "domain.symmetric=false"]).unwrap();
     assert_eq!(s.cells(), 5001);
+}
+
+#[test]
+fn mirror_auto_true_false() {
+    let m = |o: &[&str]| with(o).unwrap().domain.mirror;
+    assert_eq!(Scene::default().domain.mirror, Mirror::Auto);
+    assert_eq!(m(&["domain.mirror=\"auto\""]), Mirror::Auto);
+    assert_eq!(m(&["domain.mirror=true"]), Mirror::On);
+    assert_eq!(m(&["domain.mirror=false"]), Mirror::Off);
+    rejects(&["domain.mirror=\"yes\""], "domain.mirror");
+    rejects(&["domain.mirror=1"], "domain.mirror");
+    // auto resolves per scene; true on an unsymmetric scene is an error, auto is not
+    let half = |o: &[&str]| with(o).unwrap().solves_half_domain();
+    assert!(half(&[]));
+    assert!(!half(&["deposit.centre=0.5"]));
+    assert!(!half(&["domain.symmetric=false", "domain.cells=999"]));
+    assert!(!half(&["domain.geometry=\"axisymmetric\""]));
+    assert!(!half(&["domain.mirror=false"]));
+    rejects(
+        &["domain.mirror=true", "deposit.centre=0.5"],
+        "domain.mirror",
+    );
+    rejects(
+        &["domain.mirror=true", "domain.geometry=\"axisymmetric\""],
+        "domain.mirror",
+    );
 }
 
 #[test]

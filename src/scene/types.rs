@@ -119,8 +119,9 @@ pub struct Domain {
     pub dx: Option<f64>,
     /// Grid symmetric about `x = 0` with no point at `x = 0` (Appendix A).
     pub symmetric: bool,
-    /// Solve only `x > 0` with a mirror (zero-flux) condition at `x = 0`.
-    pub mirror: bool,
+    /// Whether to solve only `x > 0` with a mirror (zero-flux) condition at `x = 0`:
+    /// `Auto` does so whenever the scene is symmetric ([`Scene::solves_half_domain`]).
+    pub mirror: Mirror,
     /// `"uniform"` (the paper's fixed grid) or `"moving"` (nodes follow the liquid fronts).
     pub mesh: MeshKind,
     /// Relaxation time of the moving mesh's nodes.
@@ -129,6 +130,52 @@ pub struct Domain {
     pub mesh_liquid_fraction: f64,
     /// First film cell over last liquid cell of the initial moving mesh.
     pub mesh_match: f64,
+}
+
+/// `domain.mirror`: `"auto"` (default: the half-domain whenever deposit and grid are symmetric
+/// about `x = 0`), `true` (the half-domain, an error if the scene is not symmetric) or `false`
+/// (always the whole domain).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Mirror {
+    /// `"auto"`.
+    #[default]
+    Auto,
+    /// `true`.
+    On,
+    /// `false`.
+    Off,
+}
+
+impl Serialize for Mirror {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            Mirror::Auto => s.serialize_str("auto"),
+            Mirror::On => s.serialize_bool(true),
+            Mirror::Off => s.serialize_bool(false),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for Mirror {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct Visit;
+        impl serde::de::Visitor<'_> for Visit {
+            type Value = Mirror;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("true, false or \"auto\"")
+            }
+            fn visit_bool<E: serde::de::Error>(self, v: bool) -> Result<Mirror, E> {
+                Ok(if v { Mirror::On } else { Mirror::Off })
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<Mirror, E> {
+                match v {
+                    "auto" => Ok(Mirror::Auto),
+                    _ => Err(E::invalid_value(serde::de::Unexpected::Str(v), &self)),
+                }
+            }
+        }
+        d.deserialize_any(Visit)
+    }
 }
 
 /// The mesh the model is solved on.
@@ -252,7 +299,7 @@ struct DomainToml {
     cells: Option<usize>,
     dx: Option<Num>,
     symmetric: Option<bool>,
-    mirror: Option<bool>,
+    mirror: Option<Mirror>,
     mesh: Option<MeshKind>,
     mesh_relax: Option<Num>,
     mesh_liquid_fraction: Option<Num>,
@@ -357,6 +404,25 @@ impl Scene {
     /// Resolved grid spacing `2 X / N` (`X / N` when axisymmetric).
     pub fn dx(&self) -> f64 {
         self.domain.span() / self.cells() as f64
+    }
+
+    /// Deposit and grid symmetric about `x = 0`: a planar symmetric grid and an analytic
+    /// deposit centred at 0 (a profile file is not inspected).
+    pub fn is_symmetric(&self) -> bool {
+        self.domain.geometry == Geometry::Planar
+            && self.domain.symmetric
+            && self.deposit.centre == 0.0
+            && self.deposit.profile.is_none()
+    }
+
+    /// Whether the run solves only `x > 0` with a mirror condition at `x = 0`
+    /// (`domain.mirror`, resolved: `"auto"` does whenever [`Self::is_symmetric`]).
+    pub fn solves_half_domain(&self) -> bool {
+        match self.domain.mirror {
+            Mirror::On => true,
+            Mirror::Off => false,
+            Mirror::Auto => self.is_symmetric(),
+        }
     }
 
     /// The whole-domain grid of the scene, in its geometry.

@@ -8,7 +8,7 @@ use super::load::{invalid, SceneError};
 use crate::model::grid::Geometry;
 use crate::model::initial::Profile;
 
-use super::types::{Scene, MAX_CELLS, MAX_LOG_OUTPUT_TIMES, MIN_CELLS, REL_TOL};
+use super::types::{Mirror, Scene, MAX_CELLS, MAX_LOG_OUTPUT_TIMES, MIN_CELLS, REL_TOL};
 
 impl Scene {
     /// Checks every value against its allowed range and the rules between keys; returns the
@@ -96,7 +96,7 @@ impl Scene {
         if self.domain.geometry != Geometry::Axisymmetric {
             return Ok(());
         }
-        if self.domain.mirror {
+        if self.domain.mirror == Mirror::On {
             return Err(invalid(
                 "domain.mirror",
                 "true",
@@ -117,11 +117,7 @@ impl Scene {
 
     /// `domain.mirror` needs a deposit symmetric about x = 0.
     fn check_mirror(&self) -> Result<(), SceneError> {
-        if self.domain.mirror
-            && (!self.domain.symmetric
-                || self.deposit.centre != 0.0
-                || self.deposit.profile.is_some())
-        {
+        if self.domain.mirror == Mirror::On && !self.is_symmetric() {
             return Err(SceneError::Invalid {
                 field: "domain.mirror".into(),
                 value: "true".into(),

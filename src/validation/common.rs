@@ -9,9 +9,14 @@ use levee_solvers::{Integrator, Observer, Outcome, Problem, Statistics};
 use std::ops::ControlFlow;
 use std::time::Instant;
 
-/// The default scene with `set` overrides (`section.key=value`).
+/// The default scene with `set` overrides (`section.key=value`), on the whole domain unless
+/// `set` asks for the mirror: the cases measure the paper's whole-domain discretisation (the
+/// symmetry case needs it), and their solves hold the model's own states, which are those of
+/// the whole grid only then.
 pub fn scene_with(set: &[String]) -> Result<Scene, String> {
-    Scene::from_toml_str(DEFAULT_SCENE_TOML, set).map_err(|e| e.to_string())
+    let mut all = vec!["domain.mirror=false".to_string()];
+    all.extend_from_slice(set);
+    Scene::from_toml_str(DEFAULT_SCENE_TOML, &all).map_err(|e| e.to_string())
 }
 
 /// A finished in-memory solve: the states at the requested times.
