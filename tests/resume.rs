@@ -180,12 +180,27 @@ fn killed_run_resumes_to_the_uninterrupted_result() {
 /// scene records the new end time.
 #[test]
 fn extended_run_matches_the_single_longer_run() {
+    let short = extended_matches_single("uniform", &["domain.dx=0.1"]);
+    let _ = std::fs::remove_file(&short);
+}
+
+/// The same on the moving mesh, which restarts from the mesh state its checkpoint stores.
+#[test]
+fn extended_moving_mesh_run_matches_the_single_longer_run() {
+    let short = extended_matches_single("moving", &["domain.dx=0.1", "domain.mesh=\"moving\""]);
+    let cp = CheckpointRecord::read(&short).unwrap().unwrap();
+    assert_eq!(cp.model_state.map(|y| y.len()), Some(3 * 100));
+    let _ = std::fs::remove_file(&short);
+}
+
+/// Runs the extension check on a scene (`base` overrides); returns the extended file.
+fn extended_matches_single(mesh: &str, base: &[&str]) -> PathBuf {
     let run = |tag: &str, extra: &[&str]| -> PathBuf {
-        let path = temp(tag);
+        let path = temp(&format!("{mesh}-{tag}"));
         let _ = std::fs::remove_file(&path);
         let out = Command::new(env!("CARGO_BIN_EXE_levee"))
-            .args(["run", "--quiet", "--set", "domain.dx=0.1"])
-            .args(extra.iter().flat_map(|s| ["--set", s]))
+            .args(["run", "--quiet"])
+            .args(base.iter().chain(extra).flat_map(|s| ["--set", s]))
             .arg("-o")
             .arg(&path)
             .output()
@@ -242,7 +257,7 @@ fn extended_run_matches_the_single_longer_run() {
     let d_extend = diff(&extended, &single);
     let d_global = diff(&tight_run, &single);
     eprintln!(
-        "extended 1 -> 2: max |extended - single| = {d_extend:.3e}; the single run's own error \
+        "{mesh}: extended 1 -> 2: max |extended - single| = {d_extend:.3e}; the single run's own error \
          (vs rtol 1e-8) is {d_global:.3e}"
     );
     assert!(
@@ -267,7 +282,8 @@ fn extended_run_matches_the_single_longer_run() {
     let (t, h_u, _) = RunFile::trajectory_row(&short, extended.times.len() - 1).unwrap();
     assert_eq!(t, 2.0);
     assert_eq!(Some(&h_u), extended.final_h_u.as_ref());
-    for p in [&short, &long, &tight] {
+    for p in [&long, &tight] {
         let _ = std::fs::remove_file(p);
     }
+    short
 }

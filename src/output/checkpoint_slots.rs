@@ -3,7 +3,9 @@
 //! `/checkpoint/0` and `/checkpoint/1` each hold `h_u(x)`, `h_l(x)` (over the coordinate
 //! `/checkpoint/x`) and scalar f64 attributes `t`, `h` (next step size) and the statistics
 //! so far; the attribute `latest` of `/checkpoint` names the slot last written completely, so
-//! a crash while one slot is written leaves the other intact.
+//! a crash while one slot is written leaves the other intact. A run whose solver state is not
+//! the uniform grid's (the moving mesh) also stores that state, `model_state`, from which a
+//! resume restarts exactly.
 
 use std::path::Path;
 
@@ -47,18 +49,34 @@ fn next_slot(group: &Group) -> u64 {
     }
 }
 
-/// Write the state into the next slot, then flush and point `latest` at it.
-///
-/// `state` is `[h_u, h_l]`, each as long as `x`.
+/// What one checkpoint slot holds.
+pub(crate) struct Slot<'a> {
+    /// Time of the state.
+    pub t: f64,
+    /// Next step size.
+    pub h: f64,
+    /// `[h_u, h_l]` on the output grid, each as long as `x`.
+    pub state: [&'a [f64]; 2],
+    /// The solver's own state vector, where it is not the output grid's.
+    pub model_state: Option<&'a [f64]>,
+    /// Scalar attributes (statistics so far, ...).
+    pub attrs: &'a [(&'a str, f64)],
+}
+
+/// Write a slot into the next slot of `/checkpoint`, then flush and point `latest` at it.
 pub(crate) fn write(
     file: &File,
     path: &Path,
     x: &[f64],
-    t: f64,
-    h: f64,
-    state: [&[f64]; 2],
-    attrs: &[(&str, f64)],
+    slot_data: Slot<'_>,
 ) -> Result<(), OutputError> {
+    let Slot {
+        t,
+        h,
+        state,
+        model_state,
+        attrs,
+    } = slot_data;
     let (group, xs) = checkpoint_group(file, path, x)?;
     let slot = next_slot(&group);
     let name = slot.to_string();
@@ -81,6 +99,11 @@ pub(crate) fn write(
             format!("cannot write /checkpoint/{name}/{ds_name}")
         })?;
     }
+    if let Some(y) = model_state {
+        write_model_state(&g, y).with_ctx(path, || {
+            format!("cannot write /checkpoint/{name}/{MODEL_STATE}")
+        })?;
+    }
     for (key, value) in [("t", t), ("h", h)].iter().chain(attrs.iter()) {
         set_scalar_attr(&g, key, value).with_ctx(path, || {
             format!("cannot write attribute {key:?} of /checkpoint/{name}")
@@ -91,4 +114,31 @@ pub(crate) fn write(
         .ctx(path, "cannot write attribute latest of /checkpoint")?;
     set_scalar_attr(&group, "t", &t).ctx(path, "cannot write attribute t of /checkpoint")?;
     file.flush().ctx(path, "cannot flush output file")
+}
+
+/// Name of the solver's own state vector in a checkpoint slot.
+pub(crate) const MODEL_STATE: &str = "model_state";
+
+/// The solver's state vector into a slot (created on first use; its length is fixed by the
+/// run).
+fn write_model_state(g: &Group, y: &[f64]) -> hdf5::Result<()> {
+    let ds = if g.link_exists(MODEL_STATE) {
+        g.dataset(MODEL_STATE)?
+    } else {
+        let ds = g.new_dataset::<f64>().shape(y.len()).create(MODEL_STATE)?;
+        layout::label(
+            &ds,
+            "1",
+            "the solver's state vector (moving mesh: q_u, q_l and right node per cell)",
+        )?;
+        ds
+    };
+    if ds.size() != y.len() {
+        return Err(hdf5::Error::from(format!(
+            "{MODEL_STATE} holds {} values, the state has {}",
+            ds.size(),
+            y.len()
+        )));
+    }
+    ds.write(y)
 }

@@ -344,8 +344,9 @@ impl RunWriter {
         self.flush()
     }
 
-    /// Write a checkpoint of the full state (`t`, next step size `h`, `h_u`, `h_l` and the
-    /// scalar `attrs`: statistics so far, ...) into the next slot of `/checkpoint` (see
+    /// Write a checkpoint of the full state (`t`, next step size `h`, `h_u`, `h_l`, the
+    /// solver's own state vector if it is not the output grid's, and the scalar `attrs`:
+    /// statistics so far, ...) into the next slot of `/checkpoint` (see
     /// [`super::checkpoint_slots`]). Flushes the file.
     pub fn write_checkpoint(
         &mut self,
@@ -353,10 +354,18 @@ impl RunWriter {
         h: f64,
         h_u: &[f64],
         h_l: &[f64],
+        model_state: Option<&[f64]>,
         attrs: &[(&str, f64)],
     ) -> Result<(), OutputError> {
         self.check_state("write_checkpoint", h_u, h_l)?;
-        checkpoint_slots::write(&self.file, &self.path, &self.x, t, h, [h_u, h_l], attrs)
+        let slot = checkpoint_slots::Slot {
+            t,
+            h,
+            state: [h_u, h_l],
+            model_state,
+            attrs,
+        };
+        checkpoint_slots::write(&self.file, &self.path, &self.x, slot)
     }
 
     /// Reopen an existing run file read-write to append to it (`levee resume`): every series

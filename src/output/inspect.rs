@@ -241,6 +241,8 @@ pub struct CheckpointRecord {
     pub h: f64,
     pub h_u: Vec<f64>,
     pub h_l: Vec<f64>,
+    /// The solver's own state vector (the moving mesh's), if the run stored one.
+    pub model_state: Option<Vec<f64>>,
     /// Every other attribute of the slot (statistics so far, ...).
     pub attrs: Vec<(String, f64)>,
 }
@@ -276,6 +278,11 @@ impl CheckpointRecord {
                 .with_ctx(path, || format!("cannot read /checkpoint/{slot}/{name}"))
         };
         let (h_u, h_l) = (read("h_u")?, read("h_l")?);
+        let model_state = if g.link_exists(super::checkpoint_slots::MODEL_STATE) {
+            Some(read(super::checkpoint_slots::MODEL_STATE)?)
+        } else {
+            None
+        };
         let mut attrs = Vec::new();
         for name in g
             .attr_names()
@@ -299,6 +306,7 @@ impl CheckpointRecord {
             h,
             h_u,
             h_l,
+            model_state,
             attrs,
         }))
     }

@@ -214,8 +214,8 @@ mod tests {
         write_rows(&mut w, 0..2);
         let (t, h_u, h_l, _) = state(1);
         w.write_final_state(t, &h_u, &h_l).unwrap();
-        w.write_checkpoint(t, 0.1, &h_u, &h_l, &[]).unwrap();
-        w.write_checkpoint(t, 0.1, &h_u, &h_l, &[]).unwrap(); // both slots
+        w.write_checkpoint(t, 0.1, &h_u, &h_l, None, &[]).unwrap();
+        w.write_checkpoint(t, 0.1, &h_u, &h_l, None, &[]).unwrap(); // both slots
         drop(w);
 
         let f = File::open(&tmp.0).unwrap();

@@ -31,6 +31,8 @@ pub struct ResumePoint {
     pub t: f64,
     /// Whole-domain state, interleaved `(h_u, h_l)` per cell.
     pub y: Vec<f64>,
+    /// The solver's own state where it is not the uniform grid's (the moving mesh).
+    pub model_y: Option<Vec<f64>>,
     /// Step size to start with (the checkpoint's next step), if known.
     pub h: Option<f64>,
     /// Statistics of the sessions before this one.
@@ -141,7 +143,7 @@ impl Checkpointer {
         let (h_u, h_l) = TwoLayerModel::unpack(&setup.expand(y));
         let mut attrs = stats_attrs(&total);
         attrs.push(("rows", writer.rows() as f64));
-        if let Err(e) = writer.write_checkpoint(t, h, &h_u, &h_l, &attrs) {
+        if let Err(e) = writer.write_checkpoint(t, h, &h_u, &h_l, setup.own_state(y), &attrs) {
             self.error.get_or_insert_with(|| e.to_string());
         }
         self.last_steps = stats.steps;
@@ -150,10 +152,24 @@ impl Checkpointer {
     }
 }
 
-/// The model state (half-domain when mirrored) of a whole-domain state.
-pub fn restrict(setup: &Setup, full: &[f64]) -> Vec<f64> {
-    let skip = setup.grid.cells() - setup.model.cells();
-    full[2 * skip..].to_vec()
+/// The state a resumed run restarts from: the checkpoint's own solver state (moving mesh), or
+/// the model's part (half-domain when mirrored) of the whole-domain state.
+pub fn restart_state(setup: &Setup, point: &ResumePoint) -> Result<Vec<f64>, RunError> {
+    let y = match &point.model_y {
+        Some(y) => y.clone(),
+        None => {
+            let skip = setup.grid.cells() - setup.model.cells();
+            point.y[2 * skip..].to_vec()
+        }
+    };
+    let n = setup.system().len();
+    if y.len() != n {
+        return Err(RunError::Input(format!(
+            "the checkpoint's solver state has {} values, the scene's system {n}",
+            y.len()
+        )));
+    }
+    Ok(y)
 }
 
 /// Read what a resume needs from a run file: its scene (with `t_end` replaced by `t_end`
@@ -192,16 +208,17 @@ pub fn load(path: &Path, t_end: Option<f64>) -> Result<(Scene, ResumePoint), Run
         })
     };
     let scene = parse(&[])?;
-    if scene.domain.mesh == crate::scene::MeshKind::Moving {
-        // The checkpoint holds the state remapped onto the uniform output grid; a moving
-        // mesh cannot be restarted from it without a new mesh around the current fronts.
+    let cp = CheckpointRecord::read(path).map_err(input)?;
+    let moving = scene.domain.mesh == crate::scene::MeshKind::Moving;
+    if moving && cp.as_ref().is_none_or(|c| c.model_state.is_none()) {
+        // The output grid's state is a remap: the mesh and its cell contents are not in it.
         return Err(RunError::Input(format!(
-            "{}: resuming a run with domain.mesh = \"moving\" is not supported yet (its \
-             checkpoint holds only the remapped uniform-grid state); rerun the scene",
+            "{}: a run with domain.mesh = \"moving\" resumes from the mesh state of its \
+             checkpoint, and this file has none (no checkpoint was written, or an older levee \
+             wrote it); rerun the scene",
             path.display()
         )));
     }
-    let cp = CheckpointRecord::read(path).map_err(input)?;
     let last_row_t = run.times.last().copied();
     let max_h_l: Vec<(f64, f64)> = run
         .diagnostics
@@ -213,6 +230,7 @@ pub fn load(path: &Path, t_end: Option<f64>) -> Result<(Scene, ResumePoint), Run
         Some(cp) => ResumePoint {
             t: cp.t,
             y: TwoLayerModel::pack(&cp.h_u, &cp.h_l),
+            model_y: cp.model_state.clone(),
             h: (cp.h.is_finite() && cp.h > 0.0).then_some(cp.h),
             baseline: stats_from_attrs(&cp),
             last_row_t,
@@ -224,6 +242,7 @@ pub fn load(path: &Path, t_end: Option<f64>) -> Result<(Scene, ResumePoint), Run
             (Some(t), Some(h_u), Some(h_l)) => ResumePoint {
                 t,
                 y: TwoLayerModel::pack(&h_u, &h_l),
+                model_y: None,
                 h: None,
                 baseline: Statistics::default(),
                 last_row_t,
@@ -245,7 +264,8 @@ pub fn load(path: &Path, t_end: Option<f64>) -> Result<(Scene, ResumePoint), Run
             scene.cells()
         )));
     }
-    if point.y.iter().any(|v| !v.is_finite()) {
+    let own = point.model_y.as_deref().unwrap_or(&point.y);
+    if point.y.iter().chain(own).any(|v| !v.is_finite()) {
         return Err(RunError::Input(format!(
             "{}: the checkpointed state (t = {}) is not finite; the run cannot be resumed",
             path.display(),
@@ -297,6 +317,7 @@ mod tests {
             h: 0.1,
             h_u: vec![],
             h_l: vec![],
+            model_state: None,
             attrs: stats_attrs(&s)
                 .into_iter()
                 .map(|(n, v)| (n.to_string(), v))

@@ -125,6 +125,12 @@ impl Setup {
         TwoLayerModel::pack(&self.initial.h_u[skip..], &self.initial.h_l[skip..])
     }
 
+    /// The solver's state `y` where it is not the uniform grid's (the moving mesh), for the
+    /// checkpoints a resume restarts from; `None` on the uniform grid.
+    pub fn own_state<'y>(&self, y: &'y [f64]) -> Option<&'y [f64]> {
+        self.moving.as_ref().map(|_| y)
+    }
+
     /// Node positions of a moving-mesh state (`None` on the uniform grid).
     pub fn mesh_nodes(&self, y: &[f64]) -> Option<Vec<f64>> {
         self.moving.as_ref().map(|m| m.nodes(y))

@@ -233,7 +233,7 @@ pub fn run_scene_from(
             writer.set_root_attr_str("resumed", &note)?;
             // The scene as resumed (a new t_end with `resume --t-end`).
             writer.set_root_attr_str("scene", &scene_toml)?;
-            (r.t, checkpoint::restrict(&setup, &r.y))
+            (r.t, checkpoint::restart_state(&setup, r)?)
         }
     };
     let baseline = resume.map(|r| r.baseline).unwrap_or_default();
@@ -303,7 +303,14 @@ pub fn run_scene_from(
     let stop_h = outcome.status.info().map_or(f64::NAN, |i| i.h);
     let mut cp_attrs = checkpoint::stats_attrs(&stats);
     cp_attrs.push(("rows", writer.rows() as f64));
-    writer.write_checkpoint(outcome.t, stop_h, &h_u, &h_l, &cp_attrs)?;
+    writer.write_checkpoint(
+        outcome.t,
+        stop_h,
+        &h_u,
+        &h_l,
+        setup.own_state(&outcome.y),
+        &cp_attrs,
+    )?;
     for (name, v) in stats.named_counts() {
         writer.set_solver_attr_u64(name, v)?;
     }
