@@ -145,6 +145,9 @@ enum Command {
         /// Wall-time limit of one case, in seconds.
         #[arg(long, default_value_t = levee::validation::extreme::CASE_WALL_LIMIT_S)]
         case_limit: f64,
+        /// Override a scene key in every case, e.g. `--set domain.mesh='"moving"'` (repeatable).
+        #[arg(short = 's', long = "set", value_name = "SECTION.KEY=VALUE")]
+        set: Vec<String>,
     },
     /// Run the validation suite and write DIR/REPORT.md (+ CSV and PNG files).
     Validate {
@@ -427,7 +430,8 @@ fn main() -> ExitCode {
             out,
             only,
             case_limit,
-        } => match levee::validation::extreme::run_cases(&out, &only, case_limit) {
+            set,
+        } => match levee::validation::extreme::run_cases(&out, &only, &set, case_limit) {
             Ok(table) => {
                 print!("{table}");
                 eprintln!("wrote {}", out.join("EXTREME.md").display());

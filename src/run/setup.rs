@@ -131,6 +131,49 @@ impl Setup {
         self.moving.as_ref().map(|_| y)
     }
 
+    /// The solved cells of a model state: centres and averages `(x, h_u, h_l)` — the moving
+    /// mesh's cells, or the uniform grid's (its right half when mirrored).
+    pub fn cells_of(&self, y: &[f64]) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+        match &self.moving {
+            Some(m) => {
+                let (x, h_u, h_l) = m.unpack(y);
+                (
+                    x.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect(),
+                    h_u,
+                    h_l,
+                )
+            }
+            None => {
+                let (h_u, h_l) = TwoLayerModel::unpack(y);
+                (self.model.grid.x.clone(), h_u, h_l)
+            }
+        }
+    }
+
+    /// `(∫h_u, ∫h_l)` of a model state over the solved domain (the exact discrete volumes the
+    /// scheme conserves).
+    pub fn volumes(&self, y: &[f64]) -> (f64, f64) {
+        match &self.moving {
+            Some(m) => {
+                let (x, h_u, h_l) = m.unpack(y);
+                let vol = |h: &[f64]| {
+                    h.iter()
+                        .zip(x.windows(2))
+                        .map(|(h, w)| h * (w[1] - w[0]))
+                        .sum()
+                };
+                (vol(&h_u), vol(&h_l))
+            }
+            None => {
+                let (h_u, h_l) = TwoLayerModel::unpack(y);
+                (
+                    self.model.grid.integrate(&h_u),
+                    self.model.grid.integrate(&h_l),
+                )
+            }
+        }
+    }
+
     /// Node positions of a moving-mesh state (`None` on the uniform grid).
     pub fn mesh_nodes(&self, y: &[f64]) -> Option<Vec<f64>> {
         self.moving.as_ref().map(|m| m.nodes(y))

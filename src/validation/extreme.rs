@@ -9,7 +9,6 @@
 //!
 //! `levee extreme --out DIR` runs the suite and writes `DIR/EXTREME.md`.
 
-use crate::model::TwoLayerModel;
 use crate::run::{integrator, Setup};
 use crate::scene::Scene;
 use levee_solvers::{Observer, Problem, Statistics, Status};
@@ -85,7 +84,12 @@ impl ExtremeCase {
 
     /// The parsed, validated scene.
     pub fn scene(&self) -> Result<Scene, String> {
-        Scene::from_toml_str(self.toml, &[]).map_err(|e| format!("{}: {e}", self.name))
+        self.scene_with(&[])
+    }
+
+    /// The scene with `set` overrides (`section.key=value`) applied after its own keys.
+    pub fn scene_with(&self, set: &[String]) -> Result<Scene, String> {
+        Scene::from_toml_str(self.toml, set).map_err(|e| format!("{}: {e}", self.name))
     }
 }
 
@@ -109,7 +113,8 @@ pub struct CaseResult {
 }
 
 /// Watches every accepted step: minima of both layers, the recent step sizes, a wall-time limit.
-struct Watch {
+struct Watch<'a> {
+    setup: &'a Setup,
     min_h_u: f64,
     min_h_l: f64,
     recent: VecDeque<(f64, f64, u64, u64)>,
@@ -118,16 +123,15 @@ struct Watch {
     limit_hit: bool,
 }
 
-impl Watch {
+impl Watch<'_> {
     fn see(&mut self, y: &[f64]) {
-        for pair in y.chunks_exact(2) {
-            self.min_h_u = self.min_h_u.min(pair[0]);
-            self.min_h_l = self.min_h_l.min(pair[1]);
-        }
+        let (_, h_u, h_l) = self.setup.cells_of(y);
+        self.min_h_u = h_u.iter().fold(self.min_h_u, |m, &v| m.min(v));
+        self.min_h_l = h_l.iter().fold(self.min_h_l, |m, &v| m.min(v));
     }
 }
 
-impl Observer for Watch {
+impl Observer for Watch<'_> {
     fn output(&mut self, _t: f64, y: &[f64]) -> Result<(), String> {
         self.see(y);
         Ok(())
@@ -180,14 +184,13 @@ fn diagnose(
             " Stopped by the suite's wall-time limit of {CASE_WALL_LIMIT_S} s."
         );
     }
-    let (h_u, h_l) = TwoLayerModel::unpack(y);
-    let x = &setup.model.grid.x;
+    let (x, h_u, h_l) = setup.cells_of(y);
     let nonfinite = y.iter().filter(|v| !v.is_finite()).count();
     if nonfinite > 0 {
         let _ = write!(d, " {nonfinite} non-finite values in the last state.");
     }
-    let (mu, xu) = min_at(&h_u, x);
-    let (ml, xl) = min_at(&h_l, x);
+    let (mu, xu) = min_at(&h_u, &x);
+    let (ml, xl) = min_at(&h_l, &x);
     let _ = write!(
         d,
         " At the stop: min h_u = {mu:.3e} at x = {xu:.3}, min h_l = {ml:.3e} at x = {xl:.3}."
@@ -218,6 +221,7 @@ pub fn run_case(name: &str, scene: &Scene, wall_limit_s: f64) -> Result<CaseResu
     let times = scene.output_times();
     let integ = integrator(scene, setup.min_dx());
     let mut watch = Watch {
+        setup: &setup,
         min_h_u: f64::INFINITY,
         min_h_l: f64::INFINITY,
         recent: VecDeque::new(),
@@ -238,14 +242,10 @@ pub fn run_case(name: &str, scene: &Scene, wall_limit_s: f64) -> Result<CaseResu
         &mut watch,
     );
     let wall_seconds = clock.elapsed().as_secs_f64();
-    let grid = &setup.model.grid;
-    let (u0, l0) = TwoLayerModel::unpack(&y0);
-    let (u1, l1) = TwoLayerModel::unpack(&outcome.y);
+    let (u0, l0) = setup.volumes(&y0);
+    let (u1, l1) = setup.volumes(&outcome.y);
     let rel = |a: f64, b: f64| (b - a) / a;
-    let mass_change = (
-        rel(grid.integrate(&u0), grid.integrate(&u1)),
-        rel(grid.integrate(&l0), grid.integrate(&l1)),
-    );
+    let mass_change = (rel(u0, u1), rel(l0, l1));
     let diagnosis = diagnose(&setup, &outcome.status, &outcome.y, &watch, &outcome.stats);
     Ok(CaseResult {
         name: name.to_string(),
@@ -301,9 +301,15 @@ pub fn markdown(results: &[(ExtremeCase, CaseResult)]) -> String {
     s
 }
 
-/// Run the cases whose names contain one of `only` (all when empty), rewriting
-/// `out_dir/EXTREME.md` after every case so a partial run leaves its rows. Progress on stderr.
-pub fn run_cases(out_dir: &Path, only: &[String], wall_limit_s: f64) -> Result<String, String> {
+/// Run the cases whose names contain one of `only` (all when empty), each with the overrides
+/// `set` (e.g. `domain.mesh="moving"`), rewriting `out_dir/EXTREME.md` after every case so a
+/// partial run leaves its rows. Progress on stderr.
+pub fn run_cases(
+    out_dir: &Path,
+    only: &[String],
+    set: &[String],
+    wall_limit_s: f64,
+) -> Result<String, String> {
     std::fs::create_dir_all(out_dir)
         .map_err(|e| format!("cannot create {}: {e}", out_dir.display()))?;
     let report = out_dir.join("EXTREME.md");
@@ -311,15 +317,20 @@ pub fn run_cases(out_dir: &Path, only: &[String], wall_limit_s: f64) -> Result<S
         "## Stiff and extreme cases\n\nEach scene of `validation/extreme/` run by \
          `levee extreme` (BDF, in memory) at commit {}. Δmass: relative change of ∫h dx from \
          t = 0 to the last state; min h: smallest value at any accepted step. Wall times are \
-         on a 2-core machine, one case at a time (other jobs may have shared it).\n\n",
-        crate::validation::report::git_revision()
+         on a 2-core machine, one case at a time (other jobs may have shared it).{}\n\n",
+        crate::validation::report::git_revision(),
+        if set.is_empty() {
+            String::new()
+        } else {
+            format!(" Every case with `--set {}`.", set.join(" --set "))
+        }
     );
     let mut results = Vec::new();
     for case in CASES {
         if !only.is_empty() && !only.iter().any(|o| case.name.contains(o.as_str())) {
             continue;
         }
-        let scene = case.scene()?;
+        let scene = case.scene_with(set)?;
         eprintln!(
             "extreme: {} (N = {}, t_end = {:e}) ...",
             case.name,
@@ -353,7 +364,7 @@ pub fn is_complete(text: &str) -> bool {
 
 /// Run the whole suite, write `out_dir/EXTREME.md`, and return its markdown.
 pub fn run_extreme_suite(out_dir: &Path) -> Result<String, String> {
-    run_cases(out_dir, &[], CASE_WALL_LIMIT_S)
+    run_cases(out_dir, &[], &[], CASE_WALL_LIMIT_S)
 }
 
 #[cfg(test)]
@@ -404,5 +415,22 @@ mod tests {
         assert!(!r.status.is_completed());
         assert!(r.diagnosis.contains("min h_l"), "{}", r.diagnosis);
         assert!(markdown(&[(CASES[0], r)]).contains("stopped early"));
+    }
+
+    #[test]
+    fn a_short_case_runs_on_the_moving_mesh() {
+        let set = ["domain.mesh=\"moving\"".to_string(), "t_end=0.01".into()];
+        let mut scene = CASES[0].scene_with(&set).unwrap();
+        scene.output.times = vec![];
+        let r = run_case("moving", &scene, 60.0).unwrap();
+        assert!(r.status.is_completed(), "{}", r.status);
+        assert!(r.mass_change.0.abs() < 1e-12 && r.mass_change.1.abs() < 1e-12);
+        // the film, read from the mesh's own cells (not the interleaved nodes)
+        assert!(
+            r.min_h_u > 0.0 && r.min_h_u <= 1e-5 + 1e-12,
+            "{}",
+            r.min_h_u
+        );
+        assert!(r.min_h_l > 0.5 && r.min_h_l <= 1.0 + 1e-12, "{}", r.min_h_l);
     }
 }
