@@ -24,7 +24,12 @@ fn temp(name: &str) -> std::path::PathBuf {
 /// at t = 0.1 on Δx = 0.02.
 #[test]
 fn rk4_and_bdf_agree_on_a_short_scene() {
-    let bdf = short_scene(&["solver.rtol=1e-8", "solver.atol=1e-10"]);
+    // both on the paper's uniform grid (RK4's mesh; "auto" would give BDF the moving mesh)
+    let bdf = short_scene(&[
+        "solver.rtol=1e-8",
+        "solver.atol=1e-10",
+        "domain.mesh=\"uniform\"",
+    ]);
     // RK4 at the largest stable fraction of Δx²/α for this deposit (0.25 diverges in stage 1)
     let rk4 = short_scene(&["solver.method=\"rk4\"", "solver.rk4_factor=0.1"]);
     assert_eq!(rk4.solver.method, Method::Rk4);
@@ -146,11 +151,13 @@ fn stage_one_stays_positive_and_symmetric() {
 /// whole-domain states, agreement to the solver tolerance, half the unknowns.
 #[test]
 fn mirror_half_domain_matches_whole_domain() {
+    // on the uniform grid, where the half-domain is exactly the whole domain's right half
     let tight = [
         "t_end=1",
         "output.times=[0.1, 1]",
         "solver.rtol=1e-8",
         "solver.atol=1e-10",
+        "domain.mesh=\"uniform\"",
     ];
     let with = |extra: &str| {
         let mut o: Vec<&str> = tight.to_vec();

@@ -138,7 +138,12 @@ fn check_loaded(scene: &Scene) -> Result<(), TestCaseError> {
     if n <= 20_000 {
         // Building the model and the initial state must not panic either.
         match Setup::new(scene) {
-            Ok(setup) => prop_assert!(setup.y0().iter().all(|v| v.is_finite() && *v >= 0.0)),
+            Ok(setup) => {
+                // thicknesses of the solved cells (the moving mesh's state also holds nodes)
+                let (x, h_u, h_l) = setup.cells_of(&setup.y0());
+                prop_assert!(x.iter().all(|v| v.is_finite()));
+                prop_assert!(h_u.iter().chain(&h_l).all(|v| v.is_finite() && *v >= 0.0));
+            }
             Err(e) => prop_assert!(!e.to_string().is_empty()),
         }
     }

@@ -52,6 +52,7 @@ fn paper_scene_parses() {
         ..Scene::default()
     };
     expected.domain.dx = Some(0.004);
+    expected.domain.mesh = MeshKind::Uniform;
     assert_eq!(s, expected);
     assert_eq!(s.cells(), 5000);
 }

@@ -9,12 +9,17 @@ use levee_solvers::{Integrator, Observer, Outcome, Problem, Statistics};
 use std::ops::ControlFlow;
 use std::time::Instant;
 
-/// The default scene with `set` overrides (`section.key=value`), on the whole domain unless
-/// `set` asks for the mirror: the cases measure the paper's whole-domain discretisation (the
-/// symmetry case needs it), and their solves hold the model's own states, which are those of
-/// the whole grid only then.
+/// The default scene with `set` overrides (`section.key=value`), on the paper's uniform grid
+/// and the whole domain unless `set` asks otherwise: the cases measure the paper's
+/// whole-domain discretisation (the symmetry case needs it), and their solves hold the
+/// model's own states, which are those of the whole uniform grid only then. (The moving
+/// mesh's checks are in `tests/moving_mesh.rs` and its accuracy study in `levee converge
+/// --mesh-study`.)
 pub fn scene_with(set: &[String]) -> Result<Scene, String> {
-    let mut all = vec!["domain.mirror=false".to_string()];
+    let mut all = vec![
+        "domain.mirror=false".to_string(),
+        "domain.mesh=\"uniform\"".to_string(),
+    ];
     all.extend_from_slice(set);
     Scene::from_toml_str(DEFAULT_SCENE_TOML, &all).map_err(|e| e.to_string())
 }
