@@ -243,5 +243,49 @@ fn moving_mesh_run_file_holds_the_mesh() {
         assert_eq!(row[shape[1] - 1], 10.0);
         assert!(row.windows(2).into_iter().all(|w| w[1] > w[0]));
     }
+    // the front stays far from the walls: no guard warning
+    assert!(
+        !s.warnings.iter().any(|w| w.contains("wall guard")),
+        "{:?}",
+        s.warnings
+    );
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A front that reaches the moving mesh's wall guard (a rigid bed on a narrow domain) is
+/// reported in the run's warnings, with the remedy.
+#[test]
+fn a_front_at_the_wall_guard_is_reported() {
+    use levee::run::{run_scene, RunOptions};
+    let set: Vec<String> = [
+        "domain.mesh=\"moving\"",
+        "domain.mirror=true",
+        "domain.half_width=2",
+        "domain.dx=0.02",
+        "physics.mu_s=5",
+        "t_end=20",
+        "output.times=[1.0]",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    let scene = levee::scene::Scene::from_toml_str("", &set).unwrap();
+    let path = std::env::temp_dir().join(format!("levee-guard-{}.h5", std::process::id()));
+    let s = run_scene(
+        &scene,
+        &RunOptions {
+            output: Some(path.clone()),
+            force: true,
+            ..RunOptions::default()
+        },
+    )
+    .unwrap();
+    assert!(s.status.is_completed(), "{}", s.status);
+    let w = s.warnings.iter().find(|w| w.contains("wall guard"));
+    assert!(
+        w.is_some_and(|w| w.contains("domain.half_width")),
+        "{:?}",
+        s.warnings
+    );
+    let _ = std::fs::remove_file(&path);
 }

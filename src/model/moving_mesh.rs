@@ -167,6 +167,20 @@ impl MovingMeshModel {
             .collect()
     }
 
+    /// The first knot of a state that has entered the guard band it is moving into (where it
+    /// is slowed to rest before a wall or the other front, so that liquid starts to cross it
+    /// into the small film cells): its position, or `None`.
+    pub fn knot_in_guard(&self, y: &[f64]) -> Option<f64> {
+        let x = self.nodes(y);
+        (0..x.len()).find_map(|i| match self.kinds[i] {
+            NodeKind::Knot { lo, hi } => {
+                let direction = x[i] - self.nodes0[i];
+                (direction != 0.0 && guard_factor(x[i], lo, hi, direction) < 1.0).then_some(x[i])
+            }
+            _ => None,
+        })
+    }
+
     /// Initial node positions.
     pub fn initial_nodes(&self) -> &[f64] {
         &self.nodes0

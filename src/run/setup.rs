@@ -174,6 +174,17 @@ impl Setup {
         }
     }
 
+    /// The warning for a moving-mesh state whose front has reached the mesh's wall guard.
+    pub fn guard_warning(&self, y: &[f64]) -> Option<String> {
+        let x = self.moving.as_ref()?.knot_in_guard(y)?;
+        Some(format!(
+            "the liquid front reached the moving mesh's wall guard (knot at x = {x:.4}): the \
+             mesh stops following it, liquid crosses into the small film cells and the steps \
+             can grow sharply (validation/extreme-moving/EXTREME.md); widen \
+             domain.half_width or use domain.mesh = \"uniform\""
+        ))
+    }
+
     /// Node positions of a moving-mesh state (`None` on the uniform grid).
     pub fn mesh_nodes(&self, y: &[f64]) -> Option<Vec<f64>> {
         self.moving.as_ref().map(|m| m.nodes(y))

@@ -113,6 +113,8 @@ struct FileObserver<'a> {
     log_span: (f64, f64),
     /// First "domain too small" warning: (t, message).
     edge: Option<(f64, String)>,
+    /// First time a moving-mesh knot reached its wall guard: (t, message).
+    guard: Option<(f64, String)>,
     /// `(t, max h_l)` at the output times, for the stage detection.
     max_h_l: Vec<(f64, f64)>,
     /// Checkpoints of the full state (issue 5).
@@ -122,6 +124,7 @@ struct FileObserver<'a> {
 impl FileObserver<'_> {
     /// Append a row from a model state.
     fn write(&mut self, t: f64, y: &[f64]) -> Result<(), OutputError> {
+        let y_model = y;
         let nodes = self.setup.mesh_nodes(y);
         let y = self.setup.expand(y);
         let (h_u, h_l) = TwoLayerModel::unpack(&y);
@@ -129,6 +132,9 @@ impl FileObserver<'_> {
         self.writer
             .append_with_mesh(t, &h_u, &h_l, nodes.as_deref(), &d.values())?;
         self.writer.write_final_state(t, &h_u, &h_l)?;
+        if self.guard.is_none() {
+            self.guard = self.setup.guard_warning(&y_model).map(|w| (t, w));
+        }
         if self.edge.is_none() {
             let p = self.setup.diagnostic_params(self.scene);
             self.edge = edge_warning(&h_u, &h_l, &p, self.setup.grid.geometry).map(|w| (t, w));
@@ -264,6 +270,7 @@ pub fn run_scene_from(
         last: initial,
         log_span: (t_lo.log10(), scene.t_end.log10().max(t_lo.log10() + 1e-12)),
         edge: None,
+        guard: None,
         max_h_l: resume.map(|r| r.max_h_l.clone()).unwrap_or_default(),
         checkpoint: checkpoint::Checkpointer::new(scene, baseline),
     };
@@ -284,11 +291,10 @@ pub fn run_scene_from(
         bar.finish_and_clear();
     }
     let last = obs.last;
-    let mut warnings: Vec<String> = obs
-        .edge
-        .take()
-        .map(|(t, w)| format!("from t = {t:.4e}: {w}"))
+    let mut warnings: Vec<String> = [obs.edge.take(), obs.guard.take()]
         .into_iter()
+        .flatten()
+        .map(|(t, w)| format!("from t = {t:.4e}: {w}"))
         .collect();
     if let Some(e) = obs.checkpoint.error.take() {
         warnings.push(format!("writing a checkpoint failed: {e}"));

@@ -337,7 +337,20 @@ pub fn run_cases(
             scene.cells(),
             scene.t_end
         );
-        let r = run_case(case.name, &scene, wall_limit_s)?;
+        // a scene the model refuses (e.g. a moving mesh that cannot be laid out) is a row too
+        let r = run_case(case.name, &scene, wall_limit_s).unwrap_or_else(|e| CaseResult {
+            name: case.name.to_string(),
+            cells: scene.cells(),
+            t_end: scene.t_end,
+            status: Status::InvalidProblem(e.clone()),
+            t_reached: 0.0,
+            wall_seconds: 0.0,
+            stats: Statistics::default(),
+            mass_change: (0.0, 0.0),
+            min_h_u: f64::NAN,
+            min_h_l: f64::NAN,
+            diagnosis: e,
+        });
         eprintln!(
             "extreme: {}: {} at t = {:.3e}, {:.1} s, {} steps",
             case.name,
