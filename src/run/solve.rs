@@ -133,7 +133,7 @@ impl FileObserver<'_> {
             .append_with_mesh(t, &h_u, &h_l, nodes.as_deref(), &d.values())?;
         self.writer.write_final_state(t, &h_u, &h_l)?;
         if self.guard.is_none() {
-            self.guard = self.setup.guard_warning(&y_model).map(|w| (t, w));
+            self.guard = self.setup.guard_warning(y_model).map(|w| (t, w));
         }
         if self.edge.is_none() {
             let p = self.setup.diagnostic_params(self.scene);
