@@ -36,6 +36,9 @@ def main() -> None:
         cmd = [
             args.levee, "run", "-q", "--force", "-o", out,
             "--set", f"domain.dx={args.dx}",
+            # the peers' system: the whole domain on the uniform grid
+            "--set", "domain.mirror=false",
+            "--set", 'domain.mesh="uniform"',
             "--set", f"t_end={t_end}",
             "--set", f"solver.rtol={args.rtol}",
             "--set", f"solver.atol={args.atol}",
