@@ -160,9 +160,10 @@ enum Command {
         /// With --full: skip the stiff/extreme-case section.
         #[arg(long)]
         no_extreme: bool,
-        /// Run only this case (repeatable): huppert, stage1, conservation, jacobian,
-        /// bdf_vs_rk4, grid, regularisation, extreme. The report still includes every case
-        /// whose results an earlier run kept in DIR/results/.
+        /// Run only this case (repeatable): huppert, huppert_axisym, stage1, conservation,
+        /// conservation_axisym, jacobian, bdf_vs_rk4, grid, regularisation, converged_alpha
+        /// (with --full only), extreme. The report still includes every case whose results an
+        /// earlier run kept in DIR/results/.
         #[arg(long = "only", value_name = "CASE")]
         only: Vec<String>,
         /// Skip the cases whose results are already kept in DIR/results/ (resume a stopped

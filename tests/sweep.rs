@@ -185,3 +185,30 @@ dx = [0.2, 0.1, 0.05]
     assert!(std::fs::read(&png).unwrap().starts_with(b"\x89PNG"));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Issue 14: the converged fig-7 / fig-8a scenes give every point three moving meshes of
+/// N = 500, 1000, 2000 cells (the sweep's `dx` is 2X/N), on a domain whose half-domain the
+/// moving mesh accepts, with the mesh and the mirror set explicitly.
+#[test]
+fn converged_figure_scenes_sweep_moving_meshes_of_500_1000_2000_cells() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data/scenes/paper");
+    for (file, points) in [("fig8a-converged.toml", 40), ("fig7-converged.toml", 4)] {
+        let base = Scene::from_file(&dir.join(file), &[]).unwrap();
+        let m = members(&base);
+        assert_eq!(m.len(), 3 * points, "{file}");
+        for (k, mm) in m.iter().enumerate() {
+            let s = &mm.scene;
+            assert_eq!(s.domain.mesh, levee::scene::MeshKind::Moving, "{file}");
+            assert!(s.domain.mirror, "{file}");
+            assert_eq!(s.cells(), [500, 1000, 2000][k % 3], "{}", mm.name);
+        }
+        // the moving mesh's half-domain layout accepts the domain (same for every member)
+        for mm in &m[..3] {
+            levee::run::Setup::new(&mm.scene).unwrap_or_else(|e| panic!("{}: {e}", mm.name));
+        }
+    }
+    let uniform = Scene::from_file(&dir.join("fig8a-converged-uniform.toml"), &[]).unwrap();
+    assert_eq!(uniform.domain.mesh, levee::scene::MeshKind::Uniform);
+    assert!(uniform.domain.mirror);
+    assert_eq!(members(&uniform).len(), 2 * 20);
+}

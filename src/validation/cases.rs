@@ -4,8 +4,9 @@
 
 use toml::{Table, Value};
 
-/// The case files, embedded (name, text).
-pub const CASE_FILES: [(&str, &str); 10] = [
+/// The case files, embedded (name, text). A file without a `[fast]` table is full-only: it
+/// runs with `levee validate --full` and never in `cargo test` (its runs take minutes).
+pub const CASE_FILES: [(&str, &str); 11] = [
     (
         "huppert",
         include_str!("../../validation/cases/huppert.toml"),
@@ -40,6 +41,10 @@ pub const CASE_FILES: [(&str, &str); 10] = [
         "regularisation",
         include_str!("../../validation/cases/regularisation.toml"),
     ),
+    (
+        "converged_alpha",
+        include_str!("../../validation/cases/converged_alpha.toml"),
+    ),
 ];
 
 /// Fast subset (coarse, seconds) or the full suite (the committed report).
@@ -56,6 +61,17 @@ impl Mode {
             Mode::Full => "full",
         }
     }
+}
+
+/// Whether the embedded case `name` runs in `mode`: every case runs in the full mode, and in
+/// the fast mode those whose file has a `[fast]` table.
+pub fn runs_in(name: &str, mode: Mode) -> bool {
+    mode == Mode::Full
+        || CASE_FILES.iter().any(|(n, t)| {
+            *n == name
+                && t.parse::<Table>()
+                    .is_ok_and(|t| t.get(Mode::Fast.key()).is_some_and(Value::is_table))
+        })
 }
 
 /// A bound on one measured number.
@@ -218,14 +234,25 @@ mod tests {
     use super::*;
 
     #[test]
-    fn every_case_file_parses_in_both_modes_with_bounds() {
+    fn every_case_file_parses_in_its_modes_with_bounds() {
         for (name, text) in CASE_FILES {
             for mode in [Mode::Fast, Mode::Full] {
+                if !runs_in(name, mode) {
+                    continue;
+                }
                 let c = Case::parse(text, mode).unwrap();
                 assert_eq!(c.name, name);
                 assert!(!c.bounds.is_empty(), "{name} {mode:?} has no bounds");
             }
         }
+    }
+
+    #[test]
+    fn a_case_without_fast_table_is_full_only() {
+        assert!(runs_in("converged_alpha", Mode::Full));
+        assert!(!runs_in("converged_alpha", Mode::Fast));
+        assert!(runs_in("grid", Mode::Fast) && runs_in("grid", Mode::Full));
+        assert!(!runs_in("no_such_case", Mode::Fast));
     }
 
     #[test]

@@ -10,6 +10,7 @@ pub mod axisym;
 pub mod cases;
 pub mod common;
 pub mod converge;
+pub mod converged;
 pub mod double_double;
 pub mod extreme;
 pub mod huppert;
@@ -55,6 +56,11 @@ pub fn validate_command(
                 suite::SUITE.join(", ")
             ));
         }
+        if name != "extreme" && !cases::runs_in(name, o.mode) {
+            return Err(format!(
+                "--only {name}: this case runs only in the full mode (add --full)"
+            ));
+        }
     }
     let selected = |name: &str| o.only.is_empty() || o.only.iter().any(|n| n == name);
     let commit = report::git_revision();
@@ -66,7 +72,10 @@ pub fn validate_command(
         commit: &commit,
         command: o.command_line,
     };
-    for name in suite::SUITE {
+    for name in suite::SUITE
+        .into_iter()
+        .filter(|n| cases::runs_in(n, o.mode))
+    {
         let run = |log: &mut dyn FnMut(&str)| suite::run_case_logged(name, o.mode, log);
         match keeper.run_or_keep(name, selected(name), o.resume, run, log)? {
             Some(s) => kept.push(s),
@@ -284,4 +293,29 @@ pub fn summary_table(results: &[report::CaseResult]) -> String {
         );
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_full_only_case_is_refused_in_the_fast_mode() {
+        let only = vec!["converged_alpha".to_string()];
+        let o = ValidateOptions {
+            mode: cases::Mode::Fast,
+            out: std::path::Path::new("/nonexistent/levee-validate"),
+            command_line: "test",
+            with_extreme: false,
+            only: &only,
+            resume: false,
+        };
+        let err = validate_command(&o, &mut |_| {}).unwrap_err();
+        assert!(
+            err.contains("converged_alpha") && err.contains("--full"),
+            "{err}"
+        );
+        let err = suite::run_case("converged_alpha", cases::Mode::Fast).unwrap_err();
+        assert!(err.contains("full mode"), "{err}");
+    }
 }

@@ -11,8 +11,9 @@ use crate::run::{integrator, Setup};
 use crate::scene::Scene;
 use levee_solvers::{Integrator, Rk4};
 
-/// The suite's runs in report order, by case name (`conservation` also reports `symmetry`).
-pub const SUITE: [&str; 9] = [
+/// The suite's runs in report order, by case name (`conservation` also reports `symmetry`;
+/// `converged_alpha` runs only in the full mode, see [`super::cases::runs_in`]).
+pub const SUITE: [&str; 10] = [
     "huppert",
     "huppert_axisym",
     "stage1",
@@ -22,10 +23,16 @@ pub const SUITE: [&str; 9] = [
     "bdf_vs_rk4",
     "grid",
     "regularisation",
+    "converged_alpha",
 ];
 
 /// Run one case of [`SUITE`] in `mode`.
 pub fn run_case(name: &str, mode: Mode) -> Result<Vec<CaseResult>, String> {
+    if !super::cases::runs_in(name, mode) && SUITE.contains(&name) {
+        return Err(format!(
+            "validation case `{name}` runs only in the full mode (levee validate --full)"
+        ));
+    }
     let case = Case::load(name, mode)?;
     match name {
         "huppert" | "huppert_axisym" => Ok(vec![huppert::run(&case)?]),
@@ -36,6 +43,7 @@ pub fn run_case(name: &str, mode: Mode) -> Result<Vec<CaseResult>, String> {
         "bdf_vs_rk4" => Ok(vec![bdf_vs_rk4(&case)?]),
         "grid" => Ok(vec![grid(&case)?]),
         "regularisation" => Ok(vec![regularisation(&case)?]),
+        "converged_alpha" => Ok(vec![super::converged::run(&case)?]),
         other => Err(format!(
             "no validation case `{other}` (cases: {})",
             SUITE.join(", ")
@@ -62,10 +70,10 @@ pub fn run_case_logged(
     Ok((results, seconds))
 }
 
-/// Every case, in order, in `mode`. A case that cannot run becomes an error.
+/// Every case of `mode`, in order. A case that cannot run becomes an error.
 pub fn run_suite(mode: Mode, log: &mut dyn FnMut(&str)) -> Result<Vec<CaseResult>, String> {
     let mut out = vec![];
-    for name in SUITE {
+    for name in SUITE.into_iter().filter(|n| super::cases::runs_in(n, mode)) {
         out.extend(run_case_logged(name, mode, log)?.0);
     }
     Ok(out)
