@@ -199,7 +199,7 @@ fn converged_figure_scenes_sweep_moving_meshes_of_500_1000_2000_cells() {
         for (k, mm) in m.iter().enumerate() {
             let s = &mm.scene;
             assert_eq!(s.domain.mesh, levee::scene::MeshKind::Moving, "{file}");
-            assert!(s.domain.mirror, "{file}");
+            assert_eq!(s.domain.mirror, levee::scene::types::Mirror::On, "{file}");
             assert_eq!(s.cells(), [500, 1000, 2000][k % 3], "{}", mm.name);
         }
         // the moving mesh's half-domain layout accepts the domain (same for every member)
@@ -209,6 +209,6 @@ fn converged_figure_scenes_sweep_moving_meshes_of_500_1000_2000_cells() {
     }
     let uniform = Scene::from_file(&dir.join("fig8a-converged-uniform.toml"), &[]).unwrap();
     assert_eq!(uniform.domain.mesh, levee::scene::MeshKind::Uniform);
-    assert!(uniform.domain.mirror);
+    assert_eq!(uniform.domain.mirror, levee::scene::types::Mirror::On);
     assert_eq!(members(&uniform).len(), 2 * 20);
 }

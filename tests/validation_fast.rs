@@ -1,7 +1,7 @@
 //! The fast subset of the validation suite (coarse grids): fails if any measured error
 //! crosses its bound in `validation/cases/*.toml` (`[fast.bounds]`).
 
-use levee::validation::cases::{Mode, CASE_FILES};
+use levee::validation::cases::{runs_in, Mode, CASE_FILES};
 use levee::validation::report::write_report;
 use levee::validation::suite::run_suite;
 
@@ -9,8 +9,16 @@ use levee::validation::suite::run_suite;
 fn fast_validation_suite_meets_every_bound() {
     let mut log = |s: &str| eprintln!("{s}");
     let results = run_suite(Mode::Fast, &mut log).expect("every case runs");
-    // every case file produced a result with every bound checked
+    // every case file of the fast mode produced a result with every bound checked, and the
+    // full-only ones (minutes of runs) did not run
     for (name, _) in CASE_FILES {
+        if !runs_in(name, Mode::Fast) {
+            assert!(
+                results.iter().all(|r| r.name != name),
+                "{name} ran in the fast mode"
+            );
+            continue;
+        }
         let r = results
             .iter()
             .find(|r| r.name == name)
