@@ -289,3 +289,19 @@ fn a_front_at_the_wall_guard_is_reported() {
     );
     let _ = std::fs::remove_file(&path);
 }
+
+/// The guard shrinks where the default (5 % of the domain) would put a front inside it: a wide
+/// mirrored domain and a deposit near a wall both get a moving mesh.
+#[test]
+fn wide_domains_and_deposits_near_a_wall_get_a_moving_mesh() {
+    for set in [
+        vec!["domain.half_width=40", "domain.cells=1000"],
+        vec!["deposit.centre=8.5", "domain.dx=0.02"],
+    ] {
+        let mut set: Vec<String> = set.iter().map(|s| s.to_string()).collect();
+        set.push("domain.mesh=\"moving\"".into());
+        let scene = levee::scene::Scene::from_toml_str("", &set).unwrap();
+        let setup = levee::run::Setup::new(&scene).unwrap_or_else(|e| panic!("{set:?}: {e}"));
+        assert!(setup.moving.is_some(), "{set:?}");
+    }
+}

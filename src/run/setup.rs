@@ -235,7 +235,8 @@ impl Setup {
     }
 }
 
-/// A knot stops this fraction of the solved domain's width from a wall.
+/// A knot stops this fraction of the solved domain's width from a wall (less where a front
+/// starts closer to a wall than that).
 const GUARD_FRACTION: f64 = 0.05;
 
 /// The moving-mesh model of a scene on `[0, X]` (mirrored) or `[−X, X]`, its knots at the
@@ -257,6 +258,18 @@ fn moving_model(
     let a = if mirror { 0.0 } else { -x };
     let (lo, hi) = deposit.support();
     let d = &scene.domain;
+    let fronts: Vec<f64> = if mirror { vec![hi] } else { vec![lo, hi] };
+    // the guard, unless the fronts would then start inside it (a wide mirrored domain, a
+    // deposit near a wall): then half the largest guard that leaves them outside
+    let largest = fronts
+        .iter()
+        .map(|&f| (f - a).min(0.5 * (x - f)))
+        .fold(f64::INFINITY, f64::min);
+    let guard = if GUARD_FRACTION * (x - a) < largest {
+        GUARD_FRACTION * (x - a)
+    } else {
+        0.5 * largest
+    };
     let layout = MeshLayout {
         a,
         b: x,
@@ -265,12 +278,12 @@ fn moving_model(
         } else {
             scene.cells()
         },
-        fronts: if mirror { vec![hi] } else { vec![lo, hi] },
+        fronts,
         mirror_left: mirror,
         liquid_fraction: d.mesh_liquid_fraction,
         match_ratio: d.mesh_match,
         relax_time: d.mesh_relax,
-        guard: GUARD_FRACTION * (x - a),
+        guard,
     };
     MovingMeshModel::new(&layout, flux).map_err(RunError::Input)
 }

@@ -181,7 +181,8 @@ fn diagnose(
     if watch.limit_hit {
         let _ = write!(
             d,
-            " Stopped by the suite's wall-time limit of {CASE_WALL_LIMIT_S} s."
+            " Stopped by the suite's wall-time limit of {} s.",
+            watch.limit_s
         );
     }
     let (x, h_u, h_l) = setup.cells_of(y);
