@@ -205,30 +205,18 @@ fn moving_mesh_jacobian_at_states_of_a_run() {
 /// the liquid volume conserved through the remap.
 #[test]
 fn moving_mesh_run_file_holds_the_mesh() {
-    use levee::run::{run_scene, RunOptions};
     let dir = std::env::temp_dir().join(format!("levee-moving-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("moving.h5");
-    let set: Vec<String> = [
-        "domain.cells=200",
-        "domain.mesh=moving",
-        "domain.mirror=true",
-        "t_end=1",
-    ]
-    .iter()
-    .map(|s| s.to_string())
-    .collect();
-    let scene = levee::scene::Scene::from_toml_str("", &set).unwrap();
-    let s = run_scene(
-        &scene,
-        &RunOptions {
-            output: Some(path.clone()),
-            force: true,
-            ..RunOptions::default()
-        },
-    )
-    .unwrap();
-    assert!(s.status.is_completed(), "{}", s.status);
+    let s = run_to_file(
+        &[
+            "domain.cells=200",
+            "domain.mesh=moving",
+            "domain.mirror=true",
+            "t_end=1",
+        ],
+        &path,
+    );
     let (du, dl) = s.mass_change();
     assert!(du.abs() < 1e-12 && dl.abs() < 1e-12, "{du:e} {dl:e}");
     let f = hdf5::File::open(&path).unwrap();
@@ -256,31 +244,19 @@ fn moving_mesh_run_file_holds_the_mesh() {
 /// reported in the run's warnings, with the remedy.
 #[test]
 fn a_front_at_the_wall_guard_is_reported() {
-    use levee::run::{run_scene, RunOptions};
-    let set: Vec<String> = [
-        "domain.mesh=\"moving\"",
-        "domain.mirror=true",
-        "domain.half_width=2",
-        "domain.dx=0.02",
-        "physics.mu_s=5",
-        "t_end=20",
-        "output.times=[1.0]",
-    ]
-    .iter()
-    .map(|s| s.to_string())
-    .collect();
-    let scene = levee::scene::Scene::from_toml_str("", &set).unwrap();
     let path = std::env::temp_dir().join(format!("levee-guard-{}.h5", std::process::id()));
-    let s = run_scene(
-        &scene,
-        &RunOptions {
-            output: Some(path.clone()),
-            force: true,
-            ..RunOptions::default()
-        },
-    )
-    .unwrap();
-    assert!(s.status.is_completed(), "{}", s.status);
+    let s = run_to_file(
+        &[
+            "domain.mesh=\"moving\"",
+            "domain.mirror=true",
+            "domain.half_width=2",
+            "domain.dx=0.02",
+            "physics.mu_s=5",
+            "t_end=20",
+            "output.times=[1.0]",
+        ],
+        &path,
+    );
     let w = s.warnings.iter().find(|w| w.contains("wall guard"));
     assert!(
         w.is_some_and(|w| w.contains("domain.half_width")),
@@ -304,4 +280,22 @@ fn wide_domains_and_deposits_near_a_wall_get_a_moving_mesh() {
         let setup = levee::run::Setup::new(&scene).unwrap_or_else(|e| panic!("{set:?}: {e}"));
         assert!(setup.moving.is_some(), "{set:?}");
     }
+}
+
+/// Runs the default scene with overrides `set` into `path`; asserts that it completed.
+fn run_to_file(set: &[&str], path: &std::path::Path) -> levee::run::RunSummary {
+    use levee::run::{run_scene, RunOptions};
+    let set: Vec<String> = set.iter().map(|s| s.to_string()).collect();
+    let scene = levee::scene::Scene::from_toml_str("", &set).unwrap();
+    let s = run_scene(
+        &scene,
+        &RunOptions {
+            output: Some(path.to_path_buf()),
+            force: true,
+            ..RunOptions::default()
+        },
+    )
+    .unwrap();
+    assert!(s.status.is_completed(), "{}", s.status);
+    s
 }

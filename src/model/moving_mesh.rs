@@ -44,7 +44,7 @@
 pub use crate::model::mesh_layout::{MeshLayout, NodeKind};
 use crate::model::physics::flux::{kt_flux, FaceStates, FluxParams, STENCIL};
 use crate::model::physics::real::{Dual, Real};
-use crate::model::GenericRhs;
+use crate::model::two_layer::GenericRhs;
 use levee_solvers::{JacobianPattern, OdeSystem};
 
 /// Unknowns per cell: `q_u`, `q_l`, right node.
