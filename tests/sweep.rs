@@ -54,18 +54,36 @@ fn members_cover_the_product_with_equal_volume() {
     assert!(e.to_string().contains("sweep.mu_s[1]"), "{e}");
 }
 
+/// An interrupted sweep (Ctrl-C / SIGTERM set the flag) starts no further member and says so;
+/// run again without the interrupt, it does them all.
+#[test]
+fn an_interrupted_sweep_starts_no_member_and_resumes() {
+    use std::sync::atomic::AtomicBool;
+    use std::sync::Arc;
+    let base = tiny();
+    let dir = temp("interrupted");
+    let flag = Arc::new(AtomicBool::new(true));
+    let rep = run_sweep(&base, &dir, 2, true, Some(flag)).unwrap();
+    assert_eq!(rep.failed.len(), 4, "{:?}", rep.failed);
+    assert!(rep.failed.iter().all(|(_, e)| e.contains("interrupted")));
+    assert!(rep.rows.is_empty());
+    let rep = run_sweep(&base, &dir, 2, true, None).unwrap();
+    assert!(rep.failed.is_empty() && rep.rows.len() == 4 && rep.skipped == 0);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 #[test]
 fn plan_collect_round_trip_matches_a_local_sweep_and_resumes() {
     let base = tiny();
     // local parallel sweep
     let local = temp("local");
-    let rep = run_sweep(&base, &local, 2, true).unwrap();
+    let rep = run_sweep(&base, &local, 2, true, None).unwrap();
     assert_eq!(rep.rows.len(), 4);
     assert!(rep.failed.is_empty(), "{:?}", rep.failed);
     assert_eq!(rep.skipped, 0);
     assert!(rep.rows.iter().all(|r| r.status == "complete"));
     // resume: nothing recomputed
-    let again = run_sweep(&base, &local, 2, true).unwrap();
+    let again = run_sweep(&base, &local, 2, true, None).unwrap();
     assert_eq!(again.skipped, 4);
 
     // plan, then run every planned command directly, then collect
@@ -155,7 +173,7 @@ dx = [0.2, 0.1, 0.05]
     assert!(e.to_string().contains("sweep.dx[1]"), "{e}");
 
     let dir = temp("grids");
-    let rep = run_sweep(&base, &dir, 2, true).unwrap();
+    let rep = run_sweep(&base, &dir, 2, true, None).unwrap();
     assert!(rep.failed.is_empty(), "{:?}", rep.failed);
     let (header, rows) = read_csv(&std::fs::read_to_string(&rep.summary).unwrap());
     let col = |n: &str| header.iter().position(|h| h == n).unwrap();

@@ -67,7 +67,7 @@ pub fn figure(
     let png = dir.join(format!("{}.png", scene.name));
     if scene.sweep.is_some() {
         let sub = dir.join(&scene.name);
-        let rep = run_sweep(scene, &sub, threads, false)?;
+        let rep = run_sweep(scene, &sub, threads, false, None)?;
         if let Some((m, e)) = rep.failed.first() {
             return Err(format!("{}: member {m} failed: {e}", scene.name));
         }

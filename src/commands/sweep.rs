@@ -27,6 +27,8 @@ use crate::run::{run_scene, RunOptions};
 use crate::scene::{Scene, Shape};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 
 /// Short text for a number in a member name: `0.05` → `0.05`, `10` → `10`.
 fn num(v: f64) -> String {
@@ -334,12 +336,15 @@ pub struct SweepReport {
 }
 
 /// Run every member (in parallel on `threads` threads; 0 = one per core) into `dir`, skipping
-/// finished members, and write `dir/summary.csv`.
+/// finished members, and write `dir/summary.csv`. Once `interrupt` is set (Ctrl-C, SIGTERM)
+/// the members in flight stop cleanly (their files say `interrupted` and hold everything
+/// computed so far), no further member starts, and the summary holds the rows there are.
 pub fn run_sweep(
     base: &Scene,
     dir: &Path,
     threads: usize,
     quiet: bool,
+    interrupt: Option<Arc<AtomicBool>>,
 ) -> Result<SweepReport, String> {
     use rayon::prelude::*;
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
@@ -356,11 +361,18 @@ pub fn run_sweep(
                 if is_done(&path, &m.scene) {
                     return (m.name.clone(), path, Ok(false));
                 }
+                if interrupt
+                    .as_ref()
+                    .is_some_and(|f| f.load(Ordering::Relaxed))
+                {
+                    let why = "not started: the sweep was interrupted".to_string();
+                    return (m.name.clone(), path, Err(why));
+                }
                 let opts = RunOptions {
                     output: Some(path.clone()),
                     force: true,
                     progress: false,
-                    interrupt: None,
+                    interrupt: interrupt.clone(),
                 };
                 let r = match run_scene(&m.scene, &opts) {
                     Ok(s) if s.status.is_completed() => {
@@ -616,7 +628,11 @@ pub fn cli(a: SweepArgs) -> std::process::ExitCode {
         };
     }
     let dir = a.out.clone().unwrap_or_else(|| PathBuf::from(&scene.name));
-    match run_sweep(&scene, &dir, a.threads, false) {
+    let interrupt = Arc::new(AtomicBool::new(false));
+    let flag = interrupt.clone();
+    // Ctrl-C / SIGTERM: the members in flight finish their step and write everything
+    let _ = ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed));
+    match run_sweep(&scene, &dir, a.threads, false, Some(interrupt)) {
         Ok(rep) => {
             print_rows(&rep.rows);
             eprintln!(
