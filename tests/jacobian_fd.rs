@@ -139,25 +139,29 @@ fn physical_levee_state() {
     }
 }
 
+/// `[h_u, h_l]` at `x` of a pond inside levees whose slopes are at μ_s ± 1e-5 (symmetric
+/// about 0), with a film of a gentle ripple so that its cell differences are not minmod ties.
+fn pond_in_levees(x: f64, mu_s: f64) -> [f64; 2] {
+    let r = x.abs();
+    let surface = if r < 2.0 { 1.0 + mu_s * (2.0 - r) } else { 1.0 };
+    let bed = if r < 1.5 {
+        0.8 + 0.1 * r
+    } else if r < 2.3 {
+        1.0 + (mu_s + 1e-5) * (2.3 - r)
+    } else {
+        1.0
+    };
+    let h_u = (surface - bed).max(0.0) + 1e-5 * (1.0 + 0.2 * (3.0 * x).sin());
+    [h_u, bed]
+}
+
 fn physical_levee_state_with(speed: LocalSpeed) {
     let mu_s = 0.25;
     let m = model(80, 4.0, mu_s, 1.0, speed);
     let x = &m.grid.x;
     let mut y = Vec::new();
     for &xi in x {
-        let r = xi.abs();
-        let surface = if r < 2.0 { 1.0 + mu_s * (2.0 - r) } else { 1.0 };
-        let bed = if r < 1.5 {
-            0.8 + 0.1 * r
-        } else if r < 2.3 {
-            1.0 + (mu_s + 1e-5) * (2.3 - r)
-        } else {
-            1.0
-        };
-        // a film with a gentle ripple, so that its cell differences are not minmod ties
-        let h_u = (surface - bed).max(0.0) + 1e-5 * (1.0 + 0.2 * (3.0 * xi).sin());
-        y.push(h_u);
-        y.push(bed);
+        y.extend(pond_in_levees(xi, mu_s));
     }
     untie(&mut y, 11);
     // a sharp yield transition (δ = 1e-12, slope width 1e-6) that f64 differences cannot
@@ -281,17 +285,7 @@ fn radial_levee_state() {
     let m = radial_model(40, 4.0, mu_s, 1.0, 1e-9);
     let mut y = Vec::new();
     for &r in &m.grid.x {
-        let surface = if r < 2.0 { 1.0 + mu_s * (2.0 - r) } else { 1.0 };
-        let bed = if r < 1.5 {
-            0.8 + 0.1 * r
-        } else if r < 2.3 {
-            1.0 + (mu_s + 1e-5) * (2.3 - r)
-        } else {
-            1.0
-        };
-        let h_u = (surface - bed).max(0.0) + 1e-5 * (1.0 + 0.2 * (3.0 * r).sin());
-        y.push(h_u);
-        y.push(bed);
+        y.extend(pond_in_levees(r, mu_s));
     }
     untie(&mut y, 21);
     check_double_double(&radial_model(40, 4.0, mu_s, 1.0, 1e-12), &y);

@@ -16,6 +16,16 @@ fn short_scene(extra: &[&str]) -> Scene {
     Scene::from_toml_str(levee::scene::DEFAULT_SCENE_TOML, &o).expect("valid scene")
 }
 
+/// Runs `scene` into the file `path` (overwriting it).
+fn run_to(scene: &Scene, path: &std::path::Path) -> levee::run::RunSummary {
+    let opts = RunOptions {
+        output: Some(path.to_path_buf()),
+        force: true,
+        ..RunOptions::default()
+    };
+    run_scene(scene, &opts).unwrap()
+}
+
 fn temp(name: &str) -> std::path::PathBuf {
     std::env::temp_dir().join(format!("levee-test-{}-{name}.h5", std::process::id()))
 }
@@ -54,15 +64,7 @@ fn rk4_and_bdf_agree_on_a_short_scene() {
 fn run_writes_a_file_that_reads_back() {
     let path = temp("run");
     let scene = short_scene(&["t_end=1", "output.times=[0.1, 1]", "output.per_decade=2"]);
-    let summary = run_scene(
-        &scene,
-        &RunOptions {
-            output: Some(path.clone()),
-            force: true,
-            ..RunOptions::default()
-        },
-    )
-    .unwrap();
+    let summary = run_to(&scene, &path);
     assert!(summary.status.is_completed(), "{}", summary.status);
     let (du, dl) = summary.mass_change();
     assert!(
@@ -106,15 +108,7 @@ fn run_writes_a_file_that_reads_back() {
 fn trajectory_off_keeps_diagnostics_and_final_state() {
     let path = temp("notraj");
     let scene = short_scene(&["output.trajectory=false"]);
-    let summary = run_scene(
-        &scene,
-        &RunOptions {
-            output: Some(path.clone()),
-            force: true,
-            ..RunOptions::default()
-        },
-    )
-    .unwrap();
+    let summary = run_to(&scene, &path);
     assert!(summary.status.is_completed());
     let run = RunFile::open(&path).unwrap();
     assert!(!run.has_trajectory);
@@ -206,15 +200,7 @@ fn axisymmetric_run_writes_r_and_conserves_volumes() {
         "output.times=[0.1, 1]",
     ]);
     assert_eq!(scene.cells(), 200);
-    let summary = run_scene(
-        &scene,
-        &RunOptions {
-            output: Some(path.clone()),
-            force: true,
-            ..RunOptions::default()
-        },
-    )
-    .unwrap();
+    let summary = run_to(&scene, &path);
     assert!(summary.status.is_completed(), "{}", summary.status);
     let (du, dl) = summary.mass_change();
     assert!(du.abs() < 1e-12 && dl.abs() < 1e-12, "{du:e} {dl:e}");

@@ -157,10 +157,7 @@ impl Checkpointer {
 pub fn restart_state(setup: &Setup, point: &ResumePoint) -> Result<Vec<f64>, RunError> {
     let y = match &point.model_y {
         Some(y) => y.clone(),
-        None => {
-            let skip = setup.grid.cells() - setup.model.cells();
-            point.y[2 * skip..].to_vec()
-        }
+        None => setup.uniform_part(&point.y),
     };
     let n = setup.system().len();
     if y.len() != n {

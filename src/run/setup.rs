@@ -121,8 +121,14 @@ impl Setup {
         if self.moving.is_some() {
             return self.moving_y0.clone();
         }
+        self.uniform_part(&TwoLayerModel::pack(&self.initial.h_u, &self.initial.h_l))
+    }
+
+    /// The uniform model's part of a whole-domain state: all of it, or its right half when
+    /// mirrored.
+    pub fn uniform_part(&self, full: &[f64]) -> Vec<f64> {
         let skip = self.grid.cells() - self.model.cells();
-        TwoLayerModel::pack(&self.initial.h_u[skip..], &self.initial.h_l[skip..])
+        full[2 * skip..].to_vec()
     }
 
     /// The solver's state `y` where it is not the uniform grid's (the moving mesh), for the
@@ -131,23 +137,27 @@ impl Setup {
         self.moving.as_ref().map(|_| y)
     }
 
-    /// The solved cells of a model state: centres and averages `(x, h_u, h_l)` — the moving
-    /// mesh's cells, or the uniform grid's (its right half when mirrored).
-    pub fn cells_of(&self, y: &[f64]) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+    /// The averages `(h_u, h_l)` of the solved cells of a model state (the moving mesh's cells,
+    /// or the uniform grid's, its right half when mirrored).
+    pub fn layers(&self, y: &[f64]) -> (Vec<f64>, Vec<f64>) {
         match &self.moving {
             Some(m) => {
-                let (x, h_u, h_l) = m.unpack(y);
-                (
-                    x.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect(),
-                    h_u,
-                    h_l,
-                )
+                let (_, h_u, h_l) = m.unpack(y);
+                (h_u, h_l)
             }
-            None => {
-                let (h_u, h_l) = TwoLayerModel::unpack(y);
-                (self.model.grid.x.clone(), h_u, h_l)
-            }
+            None => TwoLayerModel::unpack(y),
         }
+    }
+
+    /// The solved cells of a model state: centres and averages `(x, h_u, h_l)`, as
+    /// [`Self::layers`].
+    pub fn cells_of(&self, y: &[f64]) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+        let (h_u, h_l) = self.layers(y);
+        let x = match &self.moving {
+            Some(m) => m.nodes(y).windows(2).map(|w| 0.5 * (w[0] + w[1])).collect(),
+            None => self.model.grid.x.clone(),
+        };
+        (x, h_u, h_l)
     }
 
     /// `(∫h_u, ∫h_l)` of a model state over the solved domain (the exact discrete volumes the
@@ -165,7 +175,7 @@ impl Setup {
                 (vol(&h_u), vol(&h_l))
             }
             None => {
-                let (h_u, h_l) = TwoLayerModel::unpack(y);
+                let (h_u, h_l) = self.layers(y);
                 (
                     self.model.grid.integrate(&h_u),
                     self.model.grid.integrate(&h_l),

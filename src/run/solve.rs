@@ -124,16 +124,15 @@ struct FileObserver<'a> {
 impl FileObserver<'_> {
     /// Append a row from a model state.
     fn write(&mut self, t: f64, y: &[f64]) -> Result<(), OutputError> {
-        let y_model = y;
         let nodes = self.setup.mesh_nodes(y);
-        let y = self.setup.expand(y);
-        let (h_u, h_l) = TwoLayerModel::unpack(&y);
-        let d = self.setup.diagnostics(self.scene, &y);
+        let full = self.setup.expand(y);
+        let (h_u, h_l) = TwoLayerModel::unpack(&full);
+        let d = self.setup.diagnostics(self.scene, &full);
         self.writer
             .append_with_mesh(t, &h_u, &h_l, nodes.as_deref(), &d.values())?;
         self.writer.write_final_state(t, &h_u, &h_l)?;
         if self.guard.is_none() {
-            self.guard = self.setup.guard_warning(y_model).map(|w| (t, w));
+            self.guard = self.setup.guard_warning(y).map(|w| (t, w));
         }
         if self.edge.is_none() {
             let p = self.setup.diagnostic_params(self.scene);

@@ -125,7 +125,7 @@ struct Watch<'a> {
 
 impl Watch<'_> {
     fn see(&mut self, y: &[f64]) {
-        let (_, h_u, h_l) = self.setup.cells_of(y);
+        let (h_u, h_l) = self.setup.layers(y);
         self.min_h_u = h_u.iter().fold(self.min_h_u, |m, &v| m.min(v));
         self.min_h_l = h_l.iter().fold(self.min_h_l, |m, &v| m.min(v));
     }

@@ -7,7 +7,7 @@ use super::report::{CaseResult, Table, Val};
 use crate::model::physics::flux::LocalSpeed;
 use crate::model::GenericRhs;
 use crate::run::integrator;
-use levee_solvers::OdeSystem;
+use levee_solvers::{JacobianPattern, OdeSystem};
 
 /// A small deterministic perturbation to break exact ties (minmod switching points).
 fn untie(y: &mut [f64]) {
@@ -29,6 +29,15 @@ fn untie(y: &mut [f64]) {
 /// differences, or the nearer second-order one-sided difference where the step straddles a
 /// switching point (a limiter branch, the upwind side of a moving node at rest), since the
 /// analytic entry there is one side's.
+/// Column `col` of a Jacobian with values `vals` in pattern `p`, as a dense vector.
+fn dense_column(p: &JacobianPattern, vals: &[f64], col: usize) -> Vec<f64> {
+    let mut ja = vec![0.0; p.n];
+    for k in p.col_ptr[col]..p.col_ptr[col + 1] {
+        ja[p.row_idx[k]] = vals[k];
+    }
+    ja
+}
+
 pub fn jacobian_dd_error<M: OdeSystem + GenericRhs>(m: &M, y: &[f64]) -> f64 {
     use super::double_double::DoubleDouble as Dd;
     let n = m.len();
@@ -42,10 +51,7 @@ pub fn jacobian_dd_error<M: OdeSystem + GenericRhs>(m: &M, y: &[f64]) -> f64 {
     let mut yy = base.clone();
     let mut worst: f64 = 0.0;
     for col in 0..n {
-        let mut ja = vec![0.0; n];
-        for k in p.col_ptr[col]..p.col_ptr[col + 1] {
-            ja[p.row_idx[k]] = vals[k];
-        }
+        let ja = dense_column(&p, &vals, col);
         let scale = ja.iter().fold(0.0f64, |a, b| a.max(b.abs()));
         if scale == 0.0 {
             continue;
@@ -99,10 +105,7 @@ pub fn jacobian_fd_error(m: &dyn OdeSystem, y: &[f64]) -> (f64, usize) {
     let mut worst: f64 = 0.0;
     let mut kinked = 0;
     for col in 0..n {
-        let mut ja = vec![0.0; n];
-        for k in p.col_ptr[col]..p.col_ptr[col + 1] {
-            ja[p.row_idx[k]] = vals[k];
-        }
+        let ja = dense_column(&p, &vals, col);
         let scale = ja.iter().fold(0.0f64, |a, b| a.max(b.abs()));
         if scale == 0.0 {
             continue;
