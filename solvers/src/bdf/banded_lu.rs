@@ -87,20 +87,40 @@ impl BandedLu {
         self.solve_slice(b, false);
     }
 
+    /// `dgbtf2`, specialised for the bandwidths levee's models have (`kl` = 5 on the uniform
+    /// grid, 8 on the moving mesh) so that the inner loops have a fixed length.
     fn factor(&mut self) -> Result<(), String> {
+        match self.kl {
+            5 => self.factor_with::<5>(),
+            8 => self.factor_with::<8>(),
+            _ => self.factor_with::<0>(),
+        }
+    }
+
+    /// Column by column: pivot search, row swap over the columns the pivot row reaches, then
+    /// a rank-one update of the next `ju − j` columns. Every inner loop runs over a contiguous
+    /// slice of at most `kl` entries (the sub-diagonal part of a column); `K = kl` (or 0 for
+    /// any `kl`) fixes its length wherever the column is a full one.
+    #[inline(always)]
+    fn factor_with<const K: usize>(&mut self) -> Result<(), String> {
         let (n, kl, ku) = (self.n, self.kl, self.ku);
         let kv = kl + ku;
+        let ld = self.ldab();
+        let ab = &mut self.ab[..];
         let mut ju = 0usize;
         for j in 0..n {
-            let km = kl.min(n - 1 - j);
-            // pivot search in column j
-            let mut jp = 0;
-            let mut best = self.ab[self.idx(j, j)].abs();
-            for i in 1..=km {
-                let v = self.ab[self.idx(j + i, j)].abs();
-                if v > best {
-                    best = v;
-                    jp = i;
+            let km = if K > 0 && j + K < n {
+                K
+            } else {
+                kl.min(n - 1 - j)
+            };
+            let col = j * ld + kv; // A(j, j)
+                                   // pivot search in column j
+            let (mut jp, mut best) = (0, ab[col].abs());
+            for (i, v) in ab[col + 1..=col + km].iter().enumerate() {
+                if v.abs() > best {
+                    best = v.abs();
+                    jp = i + 1;
                 }
             }
             self.ipiv[j] = j + jp;
@@ -109,23 +129,32 @@ impl BandedLu {
             }
             ju = ju.max((j + ku + jp).min(n - 1));
             if jp != 0 {
+                // A(j, c) and A(j + jp, c) for c = j..=ju: stride ld − 1 along a row
                 for c in j..=ju {
-                    let (p, q) = (self.idx(j + jp, c), self.idx(j, c));
-                    self.ab.swap(p, q);
+                    let at = c * ld + kv + j - c;
+                    ab.swap(at + jp, at);
                 }
             }
-            let pivot = self.ab[self.idx(j, j)];
-            let inv = 1.0 / pivot;
-            let col = j * self.ldab() + kv;
-            for i in 1..=km {
-                self.ab[col + i] *= inv;
-            }
+            let inv = 1.0 / ab[col];
+            ab[col + 1..=col + km].iter_mut().for_each(|v| *v *= inv);
+            // columns c > j start at least ld − 1 ≥ km entries after this column's end
+            let (head, tail) = ab.split_at_mut(col + km + 1);
+            let l = &head[col + 1..];
             for c in j + 1..=ju {
-                let ujc = self.ab[self.idx(j, c)];
-                if ujc != 0.0 {
-                    let base = c * self.ldab() + kv + j - c; // A(j, c)
-                    for i in 1..=km {
-                        self.ab[base + i] -= self.ab[col + i] * ujc;
+                let at = c * ld + kv + j - c - (col + km + 1); // A(j, c) in `tail`
+                let ujc = tail[at];
+                if ujc == 0.0 {
+                    continue;
+                }
+                if K > 0 && km == K {
+                    let t: &mut [f64; K] = (&mut tail[at + 1..at + 1 + K]).try_into().unwrap();
+                    let s: &[f64; K] = l.try_into().unwrap();
+                    for k in 0..K {
+                        t[k] -= s[k] * ujc;
+                    }
+                } else {
+                    for (t, s) in tail[at + 1..=at + km].iter_mut().zip(l) {
+                        *t -= s * ujc;
                     }
                 }
             }
@@ -136,7 +165,10 @@ impl BandedLu {
     fn solve_slice(&self, b: &mut [f64], transpose: bool) {
         let (n, kl, ku) = (self.n, self.kl, self.ku);
         let kv = kl + ku;
+        let ld = self.ldab();
+        let ab = &self.ab[..];
         if !transpose {
+            // L: forward, with the row interchanges
             for j in 0..n.saturating_sub(1) {
                 let km = kl.min(n - 1 - j);
                 let l = self.ipiv[j];
@@ -145,37 +177,44 @@ impl BandedLu {
                 }
                 let bj = b[j];
                 if bj != 0.0 {
-                    let col = j * self.ldab() + kv;
-                    for i in 1..=km {
-                        b[j + i] -= self.ab[col + i] * bj;
+                    let col = j * ld + kv;
+                    for (t, s) in b[j + 1..=j + km].iter_mut().zip(&ab[col + 1..=col + km]) {
+                        *t -= s * bj;
                     }
                 }
             }
+            // U: backward, column j's part above the diagonal is contiguous
             for j in (0..n).rev() {
-                b[j] /= self.ab[self.idx(j, j)];
+                let col = j * ld + kv;
+                b[j] /= ab[col];
                 let bj = b[j];
                 if bj != 0.0 {
-                    for i in j.saturating_sub(kv)..j {
-                        b[i] -= self.ab[self.idx(i, j)] * bj;
+                    let lo = j.saturating_sub(kv);
+                    for (t, s) in b[lo..j].iter_mut().zip(&ab[col - (j - lo)..col]) {
+                        *t -= s * bj;
                     }
                 }
             }
         } else {
             for j in 0..n {
-                let mut s = b[j];
-                for i in j.saturating_sub(kv)..j {
-                    s -= self.ab[self.idx(i, j)] * b[i];
-                }
-                b[j] = s / self.ab[self.idx(j, j)];
+                let col = j * ld + kv;
+                let lo = j.saturating_sub(kv);
+                let s: f64 = b[lo..j]
+                    .iter()
+                    .zip(&ab[col - (j - lo)..col])
+                    .map(|(x, u)| x * u)
+                    .sum();
+                b[j] = (b[j] - s) / ab[col];
             }
             for j in (0..n.saturating_sub(1)).rev() {
                 let km = kl.min(n - 1 - j);
-                let col = j * self.ldab() + kv;
-                let mut s = b[j];
-                for i in 1..=km {
-                    s -= self.ab[col + i] * b[j + i];
-                }
-                b[j] = s;
+                let col = j * ld + kv;
+                let s: f64 = b[j + 1..=j + km]
+                    .iter()
+                    .zip(&ab[col + 1..=col + km])
+                    .map(|(x, l)| x * l)
+                    .sum();
+                b[j] -= s;
                 let l = self.ipiv[j];
                 if l != j {
                     b.swap(l, j);

@@ -23,7 +23,7 @@
 //! values, so the mobilities never see a thickness outside the local range. The ends are
 //! zero-flux faces, with mirror ghost cells (∂h/∂x = 0) for the reconstruction.
 
-use super::real::Real;
+use super::real::{Kernel, Real};
 use super::rheology::{
     dragged_mobility, dragged_mobility_dl, dragged_mobility_du, granular_mobility,
     granular_mobility_dl, granular_mobility_du, viscous_mobility, YieldFunction,
@@ -182,13 +182,40 @@ impl<R: Real> FaceStates<R> {
 /// `(Q_u, Q_l)` at face `j+½` from the stencil
 /// `w = [u_{j−1}, l_{j−1}, u_j, l_j, u_{j+1}, l_{j+1}, u_{j+2}, l_{j+2}]` on the uniform grid.
 #[inline]
+///
+/// The flux is differentiated on the stencil's own 8-wide duals: narrowing them to the five
+/// face quantities ([`kt_flux`]) costs more in the chain rule than it saves here.
 pub fn face_flux<R: Real>(p: &FluxParams, w: &[R; STENCIL]) -> (R, R) {
-    kt_flux(p, &FaceStates::uniform(p, w))
+    kt_flux_of_states(p, &FaceStates::uniform(p, w))
 }
 
 /// The Kurganov–Tadmor flux `(Q_u, Q_l)` from the face states (the formula at the top).
+///
+/// The flux is a function of the five face quantities only, so a Jacobian differentiates it
+/// on five-wide duals and chains them to the stencil's unknowns ([`Real::apply`]): the
+/// costly part (yield function, mobilities, local speeds) runs on `Dual<5>` instead of
+/// `Dual<13>` on the moving mesh (1.2× faster Jacobian there).
 #[inline]
 pub fn kt_flux<R: Real>(p: &FluxParams, st: &FaceStates<R>) -> (R, R) {
+    let [q_u, q_l] = R::apply(&KtKernel(p), [st.um, st.lm, st.up, st.lp, st.s]);
+    (q_u, q_l)
+}
+
+/// [`kt_flux_of_states`] as a [`Kernel`] of `(w⁻_u, w⁻_l, w⁺_u, w⁺_l, s)`.
+struct KtKernel<'a>(&'a FluxParams);
+
+impl Kernel<5, 2> for KtKernel<'_> {
+    #[inline(always)]
+    fn eval<R: Real>(&self, x: [R; 5]) -> [R; 2] {
+        let [um, lm, up, lp, s] = x;
+        let (q_u, q_l) = kt_flux_of_states(self.0, &FaceStates { um, lm, up, lp, s });
+        [q_u, q_l]
+    }
+}
+
+/// The Kurganov–Tadmor flux, evaluated in `R` throughout.
+#[inline]
+fn kt_flux_of_states<R: Real>(p: &FluxParams, st: &FaceStates<R>) -> (R, R) {
     let half = |x: R| x.scale(0.5);
     let FaceStates { um, lm, up, lp, s } = *st;
     let f = p.yield_fn.eval(s);

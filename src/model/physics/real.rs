@@ -47,6 +47,23 @@ pub trait Real:
             self
         }
     }
+    /// `kernel` at `x`. Plain numbers evaluate it directly; a `Dual<K>` wider than `M`
+    /// evaluates it on `Dual<M>` seeded with `x`'s values and chains the `M` partials to its
+    /// own `K` (the same exact derivatives, at the cost of `M`-wide instead of `K`-wide dual
+    /// arithmetic inside the kernel).
+    #[inline]
+    fn apply<const M: usize, const P: usize>(
+        kernel: &impl Kernel<M, P>,
+        x: [Self; M],
+    ) -> [Self; P] {
+        kernel.eval(x)
+    }
+}
+
+/// A function of `M` numbers with `P` results, written once for any [`Real`]: the unit that
+/// [`Real::apply`] differentiates on its own narrow duals.
+pub trait Kernel<const M: usize, const P: usize> {
+    fn eval<R: Real>(&self, x: [R; M]) -> [R; P];
 }
 
 impl Real for f64 {
@@ -83,6 +100,13 @@ impl Real for f64 {
     fn pow52(self) -> Self {
         let h = self.max(0.0);
         h * h * h.sqrt()
+    }
+    #[inline(always)]
+    fn apply<const M: usize, const P: usize>(
+        kernel: &impl Kernel<M, P>,
+        x: [Self; M],
+    ) -> [Self; P] {
+        kernel.eval(x)
     }
 }
 
@@ -195,6 +219,26 @@ impl<const K: usize> Real for Dual<K> {
         let r = self.v.sqrt();
         self.chain(self.v * self.v * r, 2.5 * self.v * r)
     }
+    #[inline]
+    fn apply<const M: usize, const P: usize>(
+        kernel: &impl Kernel<M, P>,
+        x: [Self; M],
+    ) -> [Self; P] {
+        if K <= M {
+            return kernel.eval(x);
+        }
+        let inner = kernel.eval::<Dual<M>>(std::array::from_fn(|m| Dual::var(x[m].v, m)));
+        std::array::from_fn(|p| {
+            let mut d = [0.0; K];
+            for (m, xm) in x.iter().enumerate() {
+                let g = inner[p].d[m];
+                if g != 0.0 {
+                    d.iter_mut().zip(xm.d).for_each(|(a, b)| *a += g * b);
+                }
+            }
+            Dual { v: inner[p].v, d }
+        })
+    }
 }
 
 #[cfg(test)]
@@ -219,6 +263,32 @@ mod tests {
             assert!((g(d).v - gf(x)).abs() < 1e-14);
             assert!((g(d).d[0] - fd(gf, x)).abs() < 1e-6 * (1.0 + fd(gf, x).abs()));
         }
+    }
+
+    /// `(x y^{3/2} + 1/x, x − y)` of two inputs.
+    struct Two;
+    impl Kernel<2, 2> for Two {
+        fn eval<R: Real>(&self, [x, y]: [R; 2]) -> [R; 2] {
+            [x * y.pow32() + x.recip(), x - y]
+        }
+    }
+
+    #[test]
+    fn apply_chains_narrow_duals_to_the_same_derivatives() {
+        // inputs that are functions of three unknowns: chained through Dual<2> and directly on
+        // Dual<3>, the values and all six partials agree to round-off
+        let u: [Dual<3>; 3] = std::array::from_fn(|i| Dual::var([0.7, 1.3, 0.4][i], i));
+        let x = u[0] * u[1] + u[2].scale(2.0);
+        let y = u[1].pow12() - u[2] * u[2];
+        let chained = Dual::<3>::apply(&Two, [x, y]);
+        let direct = Two.eval([x, y]);
+        for p in 0..2 {
+            assert!((chained[p].v - direct[p].v).abs() < 1e-15);
+            for k in 0..3 {
+                assert!((chained[p].d[k] - direct[p].d[k]).abs() < 1e-14, "{p} {k}");
+            }
+        }
+        assert_eq!(f64::apply(&Two, [x.v, y.v])[0], direct[0].v);
     }
 
     #[test]
