@@ -279,7 +279,10 @@ impl MovingMeshModel {
                     .scale(2.0 * rate / (wl + wr))
             }
         };
-        let pos = |v: R| if v.re() > 0.0 { v } else { R::cst(0.0) };
+        // a node exactly at rest (an equidistributed zone: V = 0 to the last bit) takes the
+        // V > 0 side, so the Jacobian keeps the ALE term's derivative −w⁺ dV/dx there; with
+        // both sides zeroed it lost entries of size w n²/τ and Newton failed step after step
+        let pos = |v: R| if v.re() >= 0.0 { v } else { R::cst(0.0) };
         let neg = |v: R| if v.re() < 0.0 { v } else { R::cst(0.0) };
         let f_u = qu - (pos(v) * st.up + neg(v) * st.um);
         let f_l = ql - (pos(v) * st.lp + neg(v) * st.lm);
@@ -506,6 +509,66 @@ mod tests {
         m.rhs_inplace(&y, &mut f);
         let worst = f.iter().fold(0.0f64, |a, b| a.max(b.abs()));
         assert!(worst < 1e-9, "{worst}");
+    }
+
+    /// On a liquid zone of exactly equal cells (dyadic nodes) the relaxing nodes are at rest
+    /// to the last bit, V = 0, a switching point of the ALE upwinding: the analytic Jacobian
+    /// there must be the limit of the Jacobians of a mesh moving forward (V > 0, every term
+    /// smooth), not lose the ALE term's derivative through V, or Newton sees a wrong matrix.
+    #[test]
+    fn jacobian_is_right_where_nodes_are_exactly_at_rest() {
+        let base = model(true);
+        let layout = MeshLayout {
+            a: 0.0,
+            b: 4.0,
+            cells: 40,
+            fronts: vec![1.0],
+            mirror_left: true,
+            liquid_fraction: 0.8, // 32 cells of exactly 1/32 between 0 and the knot
+            match_ratio: 0.5,
+            relax_time: 1e-2,
+            guard: 0.2,
+        };
+        let m = MovingMeshModel::new(&layout, base.flux).unwrap();
+        let x0 = m.initial_nodes().to_vec();
+        let n = m.cells();
+        let h_u: Vec<f64> = (0..n)
+            .map(|c| 1e-3 + (1.0 - (0.5 * (x0[c] + x0[c + 1])).powi(2)).max(0.0))
+            .collect();
+        // strictly convex layers: no minmod ties that the perturbation below could flip
+        let h_l: Vec<f64> = (0..n)
+            .map(|c| 1.0 + 0.05 * (0.5 * (x0[c] + x0[c + 1])).powi(2))
+            .collect();
+        let y = m.pack(&h_u, &h_l);
+        let mut f = vec![0.0; y.len()];
+        m.rhs_inplace(&y, &mut f);
+        let at_rest = (1..32).filter(|&i| f[3 * (i - 1) + 2] == 0.0).count();
+        assert!(at_rest >= 30, "only {at_rest} nodes exactly at rest");
+        // the same state with the liquid zone's cells growing, Δ_c = 1/32 + 1e-12 (c − 15.5),
+        // between the same ends: every relaxing node moves forward (V > 0)
+        let mut y2 = y.clone();
+        for i in 1..32 {
+            let i = i as f64;
+            y2[3 * (i as usize - 1) + 2] += 1e-12 * (0.5 * i * (i - 1.0) - 15.5 * i);
+        }
+        m.rhs_inplace(&y2, &mut f);
+        assert!((1..32).all(|i| f[3 * (i - 1) + 2] > 0.0));
+        let jac = |y: &[f64]| {
+            let mut v = vec![0.0; m.jacobian_pattern().nnz()];
+            m.jacobian_inplace(y, &mut v);
+            v
+        };
+        let (j1, j2) = (jac(&y), jac(&y2));
+        let scale = j2.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+        let e = j1
+            .iter()
+            .zip(&j2)
+            .fold(0.0f64, |a, (p, q)| a.max((p - q).abs()))
+            / scale;
+        assert!(
+            e < 1e-6,
+            "Jacobian at rest differs from its V > 0 limit by {e:e}"
+        );
     }
 
     #[test]
