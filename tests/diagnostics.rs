@@ -216,7 +216,12 @@ fn run_file_has_diagnostics_warnings_and_plots() {
     small.domain.half_width = 1.2;
     small.domain.dx = Some(0.02);
     let s = run_scene(&small, &opts).unwrap();
-    assert_eq!(s.warnings.len(), 1, "{:?}", s.warnings);
+    // (on the moving mesh, the default, the front also reaches the mesh's wall guard)
+    assert!(
+        s.warnings.iter().any(|w| w.contains("domain is too small")),
+        "{:?}",
+        s.warnings
+    );
     assert!(s.report().contains("domain is too small"));
     let f = hdf5::File::open(&path).unwrap();
     let w: hdf5::types::VarLenUnicode = f.attr("warnings").unwrap().read_scalar().unwrap();

@@ -206,7 +206,7 @@ pub fn load(path: &Path, t_end: Option<f64>) -> Result<(Scene, ResumePoint), Run
     };
     let scene = parse(&[])?;
     let cp = CheckpointRecord::read(path).map_err(input)?;
-    let moving = scene.domain.mesh == crate::scene::MeshKind::Moving;
+    let moving = scene.mesh() == crate::scene::MeshKind::Moving;
     if moving && cp.as_ref().is_none_or(|c| c.model_state.is_none()) {
         // The output grid's state is a remap: the mesh and its cell contents are not in it.
         return Err(RunError::Input(format!(

@@ -78,17 +78,20 @@ impl Setup {
             limiter: Default::default(),
             local_speed: scene.regularisation.local_speed,
         };
-        let (moving, moving_y0) = match scene.domain.mesh {
-            MeshKind::Uniform => (None, Vec::new()),
-            MeshKind::Moving => {
-                let m = moving_model(scene, &deposit, flux, mirror)?;
-                let x = m.initial_nodes();
-                let film = scene.regularisation.film;
-                let h_u: Vec<f64> = deposit.cell_averages(x).iter().map(|d| d + film).collect();
-                let h_l = vec![scene.bed.thickness; h_u.len()];
-                let y0 = m.pack(&h_u, &h_l);
-                (Some(m), y0)
-            }
+        let moving = match scene.mesh() {
+            MeshKind::Moving => match moving_model(scene, &deposit, flux, mirror) {
+                Ok(m) => Some(m),
+                // "auto" did not ask for this mesh: where it cannot be laid out (too few
+                // cells for its zones, contents that overflow) the scene runs on the uniform
+                // grid
+                Err(_) if scene.domain.mesh == MeshKind::Auto => None,
+                Err(e) => return Err(e),
+            },
+            MeshKind::Uniform | MeshKind::Auto => None,
+        };
+        let (moving, moving_y0) = match moving {
+            None => (None, Vec::new()),
+            Some((m, y0)) => (Some(m), y0),
         };
         Ok(Setup {
             model: TwoLayerModel::new(model_grid, flux),
@@ -250,13 +253,13 @@ impl Setup {
 const GUARD_FRACTION: f64 = 0.05;
 
 /// The moving-mesh model of a scene on `[0, X]` (mirrored) or `[−X, X]`, its knots at the
-/// deposit's edges.
+/// deposit's edges, and its initial state.
 fn moving_model(
     scene: &Scene,
     deposit: &InitialDeposit,
     flux: FluxParams,
     mirror: bool,
-) -> Result<MovingMeshModel, RunError> {
+) -> Result<(MovingMeshModel, Vec<f64>), RunError> {
     if scene.domain.geometry != crate::model::grid::Geometry::Planar {
         return Err(RunError::Input(
             "domain.mesh = \"moving\": only domain.geometry = \"planar\" is supported so far \
@@ -292,10 +295,26 @@ fn moving_model(
         mirror_left: mirror,
         liquid_fraction: d.mesh_liquid_fraction,
         match_ratio: d.mesh_match,
-        relax_time: d.mesh_relax,
+        // the mesh has to keep up with the liquid front, faster at large α: the largest time
+        // that still follows it, measured on the extreme suite, is 0.3–1 at α = 1 and
+        // 3e-3–1e-2 at α = 1e3, so it scales as α^(−2/3) (a margin of 3–10 at both ends)
+        relax_time: d.mesh_relax * scene.physics.alpha.max(1.0).powf(-2.0 / 3.0),
         guard,
     };
-    MovingMeshModel::new(&layout, flux).map_err(RunError::Input)
+    let m = MovingMeshModel::new(&layout, flux).map_err(RunError::Input)?;
+    let x = m.initial_nodes();
+    let film = scene.regularisation.film;
+    let h_u: Vec<f64> = deposit.cell_averages(x).iter().map(|d| d + film).collect();
+    let h_l = vec![scene.bed.thickness; h_u.len()];
+    let y0 = m.pack(&h_u, &h_l);
+    if !y0.iter().all(|v| v.is_finite()) {
+        return Err(RunError::Input(
+            "domain.mesh = \"moving\": the initial cell contents overflow (bed.thickness or \
+             the deposit too large for f64 on this mesh); use domain.mesh = \"uniform\""
+                .into(),
+        ));
+    }
+    Ok((m, y0))
 }
 
 /// Hands whole-domain states to an inner observer (see [`Setup::expand`]).

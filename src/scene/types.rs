@@ -182,8 +182,11 @@ impl<'de> Deserialize<'de> for Mirror {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "lowercase")]
 pub enum MeshKind {
-    /// `"uniform"`: the fixed grid of Appendix A.
+    /// `"auto"`: the moving mesh wherever it applies (a planar scene advanced by BDF), else
+    /// the uniform grid (axisymmetric scenes; RK4, the paper's reference on its own grid).
     #[default]
+    Auto,
+    /// `"uniform"`: the fixed grid of Appendix A.
     Uniform,
     /// `"moving"`: conservative ALE finite volumes on nodes that follow the liquid fronts.
     Moving,
@@ -422,6 +425,21 @@ impl Scene {
             Mirror::On => true,
             Mirror::Off => false,
             Mirror::Auto => self.is_symmetric(),
+        }
+    }
+
+    /// The mesh the run is solved on (`domain.mesh`, resolved: `"auto"` is the moving mesh
+    /// for a planar scene advanced by BDF, the uniform grid otherwise); never `Auto`.
+    pub fn mesh(&self) -> MeshKind {
+        match self.domain.mesh {
+            MeshKind::Auto
+                if self.domain.geometry == Geometry::Planar
+                    && self.solver.method == Method::Bdf =>
+            {
+                MeshKind::Moving
+            }
+            MeshKind::Auto => MeshKind::Uniform,
+            m => m,
         }
     }
 

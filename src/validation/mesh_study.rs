@@ -132,6 +132,7 @@ fn mesh_name(m: MeshKind) -> &'static str {
     match m {
         MeshKind::Uniform => "uniform",
         MeshKind::Moving => "moving",
+        MeshKind::Auto => "auto",
     }
 }
 
