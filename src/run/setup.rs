@@ -193,7 +193,7 @@ impl Setup {
         Some(format!(
             "the liquid front reached the moving mesh's wall guard (knot at x = {x:.4}): the \
              mesh stops following it, liquid crosses into the small film cells and the steps \
-             can grow sharply (validation/extreme-moving/EXTREME.md); widen \
+             can grow sharply (validation/converge/MESH_STUDY.md); widen \
              domain.half_width or use domain.mesh = \"uniform\""
         ))
     }
