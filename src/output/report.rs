@@ -58,6 +58,9 @@ fn write_report(out: &mut String, run: &RunFile) -> std::fmt::Result {
         )?,
         None => writeln!(out, "grid:          N = 0 cells, dx = {}", run.dx)?,
     }
+    if let Some(line) = mesh_line(&run.scene_toml) {
+        writeln!(out, "mesh:          {line}")?;
+    }
     match (run.times.first(), run.times.last()) {
         (Some(first), Some(last)) => writeln!(
             out,
@@ -147,6 +150,20 @@ fn write_table(out: &mut String, run: &RunFile) -> std::fmt::Result {
     Ok(())
 }
 
+/// Which mesh the file's scene was solved on (`domain.mesh` resolved, "auto" included); `None`
+/// if the scene does not parse (a file from another version).
+fn mesh_line(scene_toml: &str) -> Option<String> {
+    use crate::scene::{MeshKind, Scene};
+    let scene = Scene::from_toml_str(scene_toml, &[]).ok()?;
+    Some(match scene.mesh() {
+        MeshKind::Moving => "moving (nodes follow the liquid fronts; the outputs are its \
+                             conservative remap onto the grid above, the nodes in \
+                             /trajectory/mesh_x when the trajectory is stored)"
+            .into(),
+        _ => "uniform".into(),
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -222,6 +239,20 @@ mod tests {
         let expected: Vec<usize> = (0..10).chain(20..30).collect();
         assert_eq!(indices, expected, "{report}");
         assert!(report.contains(&fmt_num(state(29).0)));
+    }
+
+    #[test]
+    fn report_names_the_mesh_the_scene_was_solved_on() {
+        let moving = super::mesh_line("").unwrap(); // the default scene: "auto", planar, BDF
+        assert!(moving.starts_with("moving"), "{moving}");
+        for text in [
+            "[domain]\nmesh = \"uniform\"",
+            "[solver]\nmethod = \"rk4\"",
+            "[domain]\ngeometry = \"axisymmetric\"\nhalf_width = 10.0",
+        ] {
+            assert_eq!(super::mesh_line(text).as_deref(), Some("uniform"), "{text}");
+        }
+        assert_eq!(super::mesh_line("not = [toml"), None);
     }
 
     #[test]
