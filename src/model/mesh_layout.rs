@@ -97,7 +97,7 @@ impl MeshLayout {
         for &f in &self.fronts {
             if !(f > a + self.guard && f < b - 2.0 * self.guard) {
                 return Err(format!(
-                    "domain.mesh = \"moving\": the deposit edge x = {f} must lie inside ({}, {}) (a guard of {} from the walls)",
+                    "the moving mesh (domain.mesh = \"auto\" or \"moving\"): the deposit edge x = {f} must lie inside ({}, {}) (a guard of {} from the walls)",
                     a + self.guard,
                     b - 2.0 * self.guard,
                     self.guard
@@ -198,7 +198,7 @@ impl MeshLayout {
             }
         }
         if x.windows(2).any(|w| !(w[1] > w[0])) {
-            return Err("domain.mesh = \"moving\": the initial mesh is not increasing (too few cells for the film zones)".into());
+            return Err("the moving mesh (domain.mesh = \"auto\" or \"moving\"): the initial mesh is not increasing (too few cells for the film zones)".into());
         }
         Ok((x, kinds, weight))
     }

@@ -78,20 +78,13 @@ impl Setup {
             limiter: Default::default(),
             local_speed: scene.regularisation.local_speed,
         };
-        let moving = match scene.mesh() {
-            MeshKind::Moving => match moving_model(scene, &deposit, flux, mirror) {
-                Ok(m) => Some(m),
-                // "auto" did not ask for this mesh: where it cannot be laid out (too few
-                // cells for its zones, contents that overflow) the scene runs on the uniform
-                // grid
-                Err(_) if scene.domain.mesh == MeshKind::Auto => None,
-                Err(e) => return Err(e),
-            },
-            MeshKind::Uniform | MeshKind::Auto => None,
-        };
-        let (moving, moving_y0) = match moving {
-            None => (None, Vec::new()),
-            Some((m, y0)) => (Some(m), y0),
+        // `Scene::mesh` alone decides (resume and inspect read it too)
+        let (moving, moving_y0) = match scene.mesh() {
+            MeshKind::Moving => {
+                let (m, y0) = moving_model(scene, &deposit, flux, mirror)?;
+                (Some(m), y0)
+            }
+            MeshKind::Uniform | MeshKind::Auto => (None, Vec::new()),
         };
         Ok(Setup {
             model: TwoLayerModel::new(model_grid, flux),
@@ -262,7 +255,7 @@ fn moving_model(
 ) -> Result<(MovingMeshModel, Vec<f64>), RunError> {
     if scene.domain.geometry != crate::model::grid::Geometry::Planar {
         return Err(RunError::Input(
-            "domain.mesh = \"moving\": only domain.geometry = \"planar\" is supported so far \
+            "the moving mesh (domain.mesh = \"moving\"): only domain.geometry = \"planar\" is supported so far \
              (the axisymmetric model runs on the uniform grid)"
                 .into(),
         ));
@@ -301,7 +294,11 @@ fn moving_model(
         relax_time: d.mesh_relax * scene.physics.alpha.max(1.0).powf(-2.0 / 3.0),
         guard,
     };
-    let m = MovingMeshModel::new(&layout, flux).map_err(RunError::Input)?;
+    let m = MovingMeshModel::new(&layout, flux).map_err(|e| {
+        RunError::Input(format!(
+            "{e}; domain.mesh = \"uniform\" runs the scene on the fixed grid"
+        ))
+    })?;
     let x = m.initial_nodes();
     let film = scene.regularisation.film;
     let h_u: Vec<f64> = deposit.cell_averages(x).iter().map(|d| d + film).collect();
@@ -309,8 +306,9 @@ fn moving_model(
     let y0 = m.pack(&h_u, &h_l);
     if !y0.iter().all(|v| v.is_finite()) {
         return Err(RunError::Input(
-            "domain.mesh = \"moving\": the initial cell contents overflow (bed.thickness or \
-             the deposit too large for f64 on this mesh); use domain.mesh = \"uniform\""
+            "the moving mesh (domain.mesh = \"auto\" or \"moving\"): the initial cell contents \
+             overflow (bed.thickness or the deposit too large for f64 on this mesh); \
+             domain.mesh = \"uniform\" runs the scene on the fixed grid"
                 .into(),
         ));
     }

@@ -247,7 +247,7 @@ pub const KEYS: &[Key] = &[
         "Solve only x > 0 with a mirror condition at x = 0: half the unknowns, the same results up to round-off; files still hold the whole domain. \"auto\": whenever the scene is symmetric (planar, symmetric = true, deposit.centre = 0, no deposit.profile); true: always (an error if the scene is not symmetric); false: never.",
         |_| Value::Other),
     key!("domain", "mesh", Some("\"auto\""), Range::OneOf(&["auto", "uniform", "moving"]),
-        "\"moving\": the cells on nodes that follow the liquid fronts (conservative ALE; outputs remapped onto the uniform grid of the same N); \"uniform\": the paper's fixed grid; \"auto\": moving for a planar scene advanced by BDF, else uniform (axisymmetric; RK4, the paper's reference, on the paper's grid; a grid too coarse for the moving mesh's zones).",
+        "\"moving\": the cells on nodes that follow the liquid fronts (conservative ALE; outputs remapped onto the uniform grid of the same N); \"uniform\": the paper's fixed grid; \"auto\": moving for a planar scene advanced by BDF, else uniform (axisymmetric; RK4, the paper's reference, on the paper's grid).",
         |_| Value::Other),
     key!("domain", "mesh_relax", Some("0.1"), Range::Positive,
         "Moving mesh: relaxation time of the slowest mode of the nodes towards their equidistributed positions, times alpha^(-2/3) when alpha > 1 (the mesh has to keep up with a faster front). Figure 2 at N = 2500: 1e-3 / 1e-2 / 0.1 / 0.3 take 22 159 / 16 834 / 8 857 / 8 975 steps at the same accuracy; 1 is too slow for the mesh to follow the front (validation/converge/MESH_STUDY.md).",
