@@ -114,8 +114,8 @@ impl BandedLu {
             } else {
                 kl.min(n - 1 - j)
             };
-            let col = j * ld + kv; // A(j, j)
-                                   // pivot search in column j
+            // pivot search in column j, whose diagonal A(j, j) is at `col`
+            let col = j * ld + kv;
             let (mut jp, mut best) = (0, ab[col].abs());
             for (i, v) in ab[col + 1..=col + km].iter().enumerate() {
                 if v.abs() > best {

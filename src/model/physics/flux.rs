@@ -181,10 +181,10 @@ impl<R: Real> FaceStates<R> {
 
 /// `(Q_u, Q_l)` at face `j+½` from the stencil
 /// `w = [u_{j−1}, l_{j−1}, u_j, l_j, u_{j+1}, l_{j+1}, u_{j+2}, l_{j+2}]` on the uniform grid.
-#[inline]
 ///
 /// The flux is differentiated on the stencil's own 8-wide duals: narrowing them to the five
 /// face quantities ([`kt_flux`]) costs more in the chain rule than it saves here.
+#[inline]
 pub fn face_flux<R: Real>(p: &FluxParams, w: &[R; STENCIL]) -> (R, R) {
     kt_flux_of_states(p, &FaceStates::uniform(p, w))
 }

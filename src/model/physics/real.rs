@@ -51,7 +51,7 @@ pub trait Real:
     /// evaluates it on `Dual<M>` seeded with `x`'s values and chains the `M` partials to its
     /// own `K` (the same exact derivatives, at the cost of `M`-wide instead of `K`-wide dual
     /// arithmetic inside the kernel).
-    #[inline]
+    #[inline(always)]
     fn apply<const M: usize, const P: usize>(
         kernel: &impl Kernel<M, P>,
         x: [Self; M],
@@ -100,13 +100,6 @@ impl Real for f64 {
     fn pow52(self) -> Self {
         let h = self.max(0.0);
         h * h * h.sqrt()
-    }
-    #[inline(always)]
-    fn apply<const M: usize, const P: usize>(
-        kernel: &impl Kernel<M, P>,
-        x: [Self; M],
-    ) -> [Self; P] {
-        kernel.eval(x)
     }
 }
 
