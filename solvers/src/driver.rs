@@ -67,11 +67,12 @@ pub(crate) fn build_problem<'a>(
     problem: &Problem<'a>,
     settings_ok: Result<(), String>,
     c: &Common,
+    trace: Option<crate::bdf::newton_refresh::SharedTrace>,
 ) -> Result<OdeSolverProblem<Equations<'a>>, Status> {
     check_problem(problem)
         .and(settings_ok)
         .map_err(Status::InvalidProblem)?;
-    let eqn = Equations::new(problem.system, problem.y0).map_err(Status::InvalidProblem)?;
+    let eqn = Equations::new(problem.system, problem.y0, trace).map_err(Status::InvalidProblem)?;
     let mut builder = OdeBuilder::<M>::new()
         .rtol(c.rtol)
         .atol([c.atol])

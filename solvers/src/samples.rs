@@ -120,3 +120,53 @@ impl OdeSystem for Heat {
         }
     }
 }
+
+/// `dy_i/dt = s_i − K F(y_i − 1)`, `F(a) = (a + √(a² + δ))/2` (a smoothed `max(0, a)`): each
+/// `y_i` rises at rate `s_i` until it reaches 1, where a relaxation of rate `K` switches on
+/// within a width `√δ` and holds it at `1 + m − δ/(4m)`, `m = s_i/K` (exactly, as `t → ∞`).
+/// A stiff mode that switches on inside a step, like a face of levee's granular bed starting
+/// to yield: modified Newton with the matrix of the step's start diverges there.
+pub struct SwitchingRelaxation {
+    pub drive: Vec<f64>,
+    pub rate: f64,
+    pub delta: f64,
+}
+
+impl SwitchingRelaxation {
+    fn smooth_max(&self, a: f64) -> (f64, f64) {
+        let r = (a * a + self.delta).sqrt();
+        (0.5 * (a + r), 0.5 * (1.0 + a / r))
+    }
+    /// The held state of each component.
+    pub fn steady(&self) -> Vec<f64> {
+        self.drive
+            .iter()
+            .map(|s| {
+                let m = s / self.rate;
+                1.0 + m - self.delta / (4.0 * m)
+            })
+            .collect()
+    }
+}
+
+impl OdeSystem for SwitchingRelaxation {
+    fn len(&self) -> usize {
+        self.drive.len()
+    }
+    fn rhs_inplace(&self, y: &[f64], dydt: &mut [f64]) {
+        for ((d, yi), s) in dydt.iter_mut().zip(y).zip(&self.drive) {
+            *d = s - self.rate * self.smooth_max(yi - 1.0).0;
+        }
+    }
+    fn jacobian_pattern(&self) -> JacobianPattern {
+        Decay {
+            lambda: vec![0.0; self.len()],
+        }
+        .jacobian_pattern()
+    }
+    fn jacobian_inplace(&self, y: &[f64], values: &mut [f64]) {
+        for (v, yi) in values.iter_mut().zip(y) {
+            *v = -self.rate * self.smooth_max(yi - 1.0).1;
+        }
+    }
+}

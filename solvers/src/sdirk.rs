@@ -139,7 +139,7 @@ impl Sdirk {
             update_rhs_jacobian_after_steps: s.update_rhs_jacobian_after_steps,
             newton_tolerance: s.newton_tolerance,
         };
-        let ode = match build_problem(problem, s.validate(), &common) {
+        let ode = match build_problem(problem, s.validate(), &common, None) {
             Ok(ode) => ode,
             Err(status) => return not_started(problem, status),
         };

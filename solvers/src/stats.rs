@@ -17,6 +17,9 @@ pub struct Statistics {
     pub jacobian_evaluations: u64,
     /// Evaluations of the right-hand side `f`.
     pub rhs_evaluations: u64,
+    /// Newton solves completed with a refreshed matrix inside a linear solve (BDF with
+    /// `newton_refresh`; their rhs, Jacobian and LU work is in the counts above).
+    pub inner_newton_solves: u64,
     /// Wall-clock seconds spent inside the integrator (observer time excluded).
     pub wall_seconds: f64,
     /// Wall-clock seconds spent in the observer (output writing).
@@ -124,7 +127,7 @@ pub(crate) mod phases {
 
 impl Statistics {
     /// Named values, for writing as attributes or CSV columns.
-    pub fn named_counts(&self) -> [(&'static str, u64); 7] {
+    pub fn named_counts(&self) -> [(&'static str, u64); 8] {
         [
             ("steps", self.steps),
             ("error_test_failures", self.error_test_failures),
@@ -133,6 +136,7 @@ impl Statistics {
             ("lu_factorisations", self.lu_factorisations),
             ("jacobian_evaluations", self.jacobian_evaluations),
             ("rhs_evaluations", self.rhs_evaluations),
+            ("inner_newton_solves", self.inner_newton_solves),
         ]
     }
 }

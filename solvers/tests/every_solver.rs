@@ -180,3 +180,47 @@ fn banded_and_sparse_lu_agree() {
     let d = max_err(&a.y, &b.y);
     assert!(d < 1e-12, "banded vs sparse: {d:e}");
 }
+
+/// Stiff modes that switch on one after another: BDF's modified Newton diverges at each switch
+/// and the step is cut again and again; with `newton_refresh` the full Newton solve takes the
+/// switch in its stride. Both reach the exact held states.
+#[test]
+fn full_newton_solves_take_switching_stiff_modes_without_cutting_the_step() {
+    use levee_solvers::samples::SwitchingRelaxation;
+    let sys = SwitchingRelaxation {
+        drive: (0..20).map(|i| 1.0 + 0.37 * i as f64).collect(),
+        rate: 1e6,
+        delta: 1e-10,
+    };
+    let y0 = vec![0.0; 20];
+    let run = |refresh: Option<f64>| {
+        let bdf = Bdf::new(BdfSettings {
+            newton_refresh: refresh,
+            ..BdfSettings::default()
+        });
+        let out = bdf.integrate(
+            &Problem {
+                system: &sys,
+                y0: &y0,
+                t0: 0.0,
+                t_end: 3.0,
+                output_times: &[],
+            },
+            &mut levee_solvers::NullObserver,
+        );
+        assert!(out.status.is_completed(), "{refresh:?}: {}", out.status);
+        let e = max_err(&out.y, &sys.steady());
+        assert!(e < 1e-6, "{refresh:?}: error {e:e}");
+        out.stats
+    };
+    let (modified, full) = (run(None), run(Some(0.3)));
+    assert!(full.inner_newton_solves > 0);
+    assert!(
+        full.newton_failures * 3 <= modified.newton_failures && full.steps < modified.steps,
+        "modified: {} steps, {} Newton failures; full: {} steps, {} failures",
+        modified.steps,
+        modified.newton_failures,
+        full.steps,
+        full.newton_failures
+    );
+}

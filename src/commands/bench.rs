@@ -75,6 +75,7 @@ impl BenchRow {
                 solve_seconds: x(13)?,
                 wall_seconds: x(2)?,
                 output_seconds: 0.0,
+                ..Statistics::default()
             },
             peak_mb: x(14)?,
             status: f[15].to_string(),

@@ -54,6 +54,7 @@ pub fn add_stats(a: &Statistics, b: &Statistics) -> Statistics {
     s.lu_factorisations += a.lu_factorisations;
     s.jacobian_evaluations += a.jacobian_evaluations;
     s.rhs_evaluations += a.rhs_evaluations;
+    s.inner_newton_solves += a.inner_newton_solves;
     s.wall_seconds += a.wall_seconds;
     s.output_seconds += a.output_seconds;
     s.rhs_seconds += a.rhs_seconds;
@@ -87,6 +88,7 @@ pub fn stats_from_attrs(cp: &CheckpointRecord) -> Statistics {
         lu_factorisations: count("lu_factorisations"),
         jacobian_evaluations: count("jacobian_evaluations"),
         rhs_evaluations: count("rhs_evaluations"),
+        inner_newton_solves: count("inner_newton_solves"),
         wall_seconds: get("wall_seconds"),
         output_seconds: get("output_seconds"),
         ..Statistics::default()

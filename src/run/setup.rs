@@ -10,7 +10,7 @@ use crate::model::physics::flux::FluxParams;
 use crate::model::physics::rheology::YieldFunction;
 use crate::model::{MovingMeshModel, TwoLayerModel};
 use crate::output::OutputError;
-use crate::scene::{MeshKind, Method, Scene};
+use crate::scene::{MeshKind, Method, NewtonKind, Scene};
 use levee_solvers::{Bdf, BdfSettings, Integrator, Observer, Rk4, Statistics};
 use std::ops::ControlFlow;
 
@@ -339,17 +339,30 @@ pub fn integrator(scene: &Scene, dx: f64) -> Box<dyn Integrator> {
     integrator_with_h0(scene, dx, None)
 }
 
+/// `solver.newton = "full"`: a Newton update above this error-weighted norm starts a full
+/// Newton solve. Figure 2 on the moving mesh (N = 2500, t = 1e5): 0.3 took 2 808 steps with 28
+/// Newton failures; 1 took 3 300 steps with 167.
+const FULL_NEWTON_THRESHOLD: f64 = 0.3;
+
 /// The integrator a scene asks for, BDF starting with step `h0` if given (resume).
 pub fn integrator_with_h0(scene: &Scene, dx: f64, h0: Option<f64>) -> Box<dyn Integrator> {
     let s = &scene.solver;
     match s.method {
-        Method::Bdf => Box::new(Bdf::new(BdfSettings {
-            rtol: s.rtol,
-            atol: s.atol,
-            max_steps: s.max_steps as u64,
-            h0,
-            ..BdfSettings::default()
-        })),
+        Method::Bdf => {
+            let defaults = BdfSettings::default();
+            let full = scene.newton() == NewtonKind::Full;
+            Box::new(Bdf::new(BdfSettings {
+                rtol: s.rtol,
+                atol: s.atol,
+                max_steps: s.max_steps as u64,
+                h0,
+                newton_refresh: full.then_some(FULL_NEWTON_THRESHOLD),
+                // the full Newton solves refresh the matrix where it changes within a step
+                update_jacobian_after_steps: if full { 5 } else { 1 },
+                update_rhs_jacobian_after_steps: if full { 5 } else { 1 },
+                ..defaults
+            }))
+        }
         Method::Rk4 => {
             let mut rk = Rk4::new(s.rk4_factor * dx * dx / scene.physics.alpha);
             rk.max_steps = s.max_steps as u64;

@@ -279,6 +279,9 @@ pub const KEYS: &[Key] = &[
     key!("solver", "max_steps", Some("10000000"), Range::IntAtLeast(1),
         "Maximum number of time steps before the run is abandoned.",
         |s| Value::Int(s.solver.max_steps)),
+    key!("solver", "newton", Some("\"auto\""), Range::OneOf(&["auto", "modified", "full"]),
+        "BDF's Newton iteration: \"modified\" (diffsol's: the matrix of the step's start) or \"full\" (an update far above the tolerance is replaced by a Newton solve with the matrix refreshed at every iterate, so that a face starting to yield within a step does not cut it); \"auto\": full on the moving mesh, modified on the uniform grid.",
+        |_| Value::Other),
     key!("output", "file", None, "\"figure2.h5\"", Range::NonEmptyPath, "",
         "Output HDF5 file; default \"<name>.h5\" in the current directory.",
         |s| s.output.file.as_deref().map_or(Value::Unset, Value::Path)),
@@ -535,6 +538,7 @@ impl Default for SolverSettings {
             atol: key_default("solver.atol"),
             rk4_factor: key_default("solver.rk4_factor"),
             max_steps: key_default("solver.max_steps"),
+            newton: key_default("solver.newton"),
         }
     }
 }

@@ -235,6 +235,24 @@ pub struct SolverSettings {
     pub rk4_factor: f64,
     /// Maximum number of time steps before the run is abandoned.
     pub max_steps: usize,
+    /// How BDF's Newton iteration treats a large update (BDF only).
+    pub newton: NewtonKind,
+}
+
+/// How BDF's Newton iteration treats an update far larger than the error tolerance.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum NewtonKind {
+    /// `"auto"`: `"full"` on the moving mesh, `"modified"` on the uniform grid (where the
+    /// refreshes cost more time than the steps they save).
+    #[default]
+    Auto,
+    /// `"modified"`: diffsol's modified Newton alone (the matrix of the step's start).
+    Modified,
+    /// `"full"`: such an update is replaced by a full Newton solve, the matrix refreshed at
+    /// every inner iterate, so that a face that starts to yield within the step does not make
+    /// the iteration diverge and the step be cut.
+    Full,
 }
 
 /// `[output]`: the output file and the times at which the state is saved.
@@ -440,6 +458,15 @@ impl Scene {
             }
             MeshKind::Auto => MeshKind::Uniform,
             m => m,
+        }
+    }
+
+    /// The Newton iteration the scene is solved with (`solver.newton` resolved).
+    pub fn newton(&self) -> NewtonKind {
+        match self.solver.newton {
+            NewtonKind::Auto if self.mesh() == MeshKind::Moving => NewtonKind::Full,
+            NewtonKind::Auto => NewtonKind::Modified,
+            n => n,
         }
     }
 

@@ -239,6 +239,68 @@ impl BandedLu {
     }
 }
 
+impl BandedLu {
+    /// Fill the band from the matrix's values (`vals`, in its pattern's order, or its own) and
+    /// factorise.
+    pub(crate) fn refactor(&mut self, vals: Option<&[f64]>) {
+        let Some(a) = self.a.take() else {
+            self.failure = Some("LU used before its sparsity was set".into());
+            return;
+        };
+        self.ab.iter_mut().for_each(|v| *v = 0.0);
+        {
+            let m = &a.inner()[0];
+            let vals = vals.unwrap_or(m.val());
+            let col_ptr = m.col_ptr();
+            let rows = m.row_idx();
+            for j in 0..m.ncols() {
+                for k in col_ptr[j]..col_ptr[j + 1] {
+                    let at = self.idx(rows[k], j);
+                    self.ab[at] = vals[k];
+                }
+            }
+        }
+        self.a = Some(a);
+        self.failure = self
+            .factor()
+            .err()
+            .map(|e| format!("banded LU failed (singular Newton matrix?): {e}"));
+    }
+
+    /// Whether the matrix's pattern is `(col_ptr, row_idx)`.
+    pub(crate) fn pattern_is(&self, col_ptr: &[usize], row_idx: &[usize]) -> bool {
+        self.a.as_ref().is_some_and(|a| {
+            let m = &a.inner()[0];
+            m.col_ptr() == col_ptr && m.row_idx() == row_idx
+        })
+    }
+
+    /// Positions of the diagonal entries in the matrix's pattern.
+    pub(crate) fn diagonal_positions(&self) -> Vec<usize> {
+        let Some(a) = &self.a else { return Vec::new() };
+        let m = &a.inner()[0];
+        let mut out = Vec::new();
+        for j in 0..m.ncols() {
+            for k in m.col_ptr()[j]..m.col_ptr()[j + 1] {
+                if m.row_idx()[k] == j {
+                    out.push(k);
+                }
+            }
+        }
+        out
+    }
+
+    /// Whether the last factorisation succeeded.
+    pub(crate) fn is_ok(&self) -> bool {
+        self.failure.is_none()
+    }
+
+    /// Values of the last matrix set, in its pattern's order.
+    pub(crate) fn matrix_values(&self) -> &[f64] {
+        self.a.as_ref().map_or(&[], |a| a.inner()[0].val())
+    }
+}
+
 impl LinearSolver<FaerSparseMat<f64>> for BandedLu {
     fn set_sparsity<
         C: LinearOp<T = f64, V = FaerVec<f64>, M = FaerSparseMat<f64>, C = FaerContext>,
@@ -280,25 +342,8 @@ impl LinearSolver<FaerSparseMat<f64>> for BandedLu {
             return;
         };
         op.matrix_inplace(&mut a);
-        self.ab.iter_mut().for_each(|v| *v = 0.0);
-        {
-            let m = &a.inner()[0];
-            let vals = m.val();
-            let col_ptr = m.col_ptr();
-            let rows = m.row_idx();
-            for j in 0..m.ncols() {
-                for k in col_ptr[j]..col_ptr[j + 1] {
-                    let i = rows[k];
-                    let at = self.idx(i, j);
-                    self.ab[at] = vals[k];
-                }
-            }
-        }
         self.a = Some(a);
-        self.failure = self
-            .factor()
-            .err()
-            .map(|e| format!("banded LU failed (singular Newton matrix?): {e}"));
+        self.refactor(None);
     }
 
     fn solve_in_place(&self, x: &mut FaerVec<f64>) -> Result<(), LaError> {

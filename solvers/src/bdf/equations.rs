@@ -27,10 +27,16 @@ pub(crate) struct Equations<'a> {
     pub(crate) rhs_calls: Cell<u64>,
     pub(crate) jac_calls: Cell<u64>,
     jac_scratch: RefCell<Vec<f64>>,
+    /// What the inner Newton solve of [`super::newton_refresh`] needs, if it is on.
+    trace: Option<super::newton_refresh::SharedTrace>,
 }
 
 impl<'a> Equations<'a> {
-    pub(crate) fn new(sys: &'a dyn OdeSystem, y0: &[f64]) -> Result<Self, String> {
+    pub(crate) fn new(
+        sys: &'a dyn OdeSystem,
+        y0: &[f64],
+        trace: Option<super::newton_refresh::SharedTrace>,
+    ) -> Result<Self, String> {
         let pattern = sys.jacobian_pattern();
         if pattern.n != sys.len() {
             return Err(format!(
@@ -41,7 +47,11 @@ impl<'a> Equations<'a> {
             ));
         }
         pattern.check()?;
+        if let Some(t) = &trace {
+            t.borrow_mut().j_lin = vec![0.0; pattern.nnz()];
+        }
         Ok(Equations {
+            trace,
             sys,
             y0: y0.to_vec(),
             jac_scratch: RefCell::new(vec![0.0; pattern.nnz()]),
@@ -130,6 +140,13 @@ impl NonLinearOp for Rhs<'_, '_> {
         timed(Phase::Rhs, || {
             self.eq.sys.rhs_inplace(slice(x), slice_mut(y))
         });
+        if let Some(t) = &self.eq.trace {
+            let mut t = t.borrow_mut();
+            t.x.clear();
+            t.x.extend_from_slice(slice(x));
+            t.f.clear();
+            t.f.extend_from_slice(slice(y));
+        }
     }
 }
 
@@ -154,6 +171,9 @@ impl NonLinearOpJacobian for Rhs<'_, '_> {
         timed(Phase::Jacobian, || {
             self.eq.sys.jacobian_inplace(slice(x), vals)
         });
+        if let Some(t) = &self.eq.trace {
+            t.borrow_mut().j_lin.copy_from_slice(vals);
+        }
     }
 }
 
@@ -195,14 +215,20 @@ pub(crate) fn collect_statistics(
     output_seconds: f64,
 ) -> Statistics {
     let p = phases::get();
+    let extra = eq.trace.as_ref().map(|t| {
+        let t = t.borrow();
+        (t.extra_rhs, t.extra_jacobians, t.extra_lus, t.inner_solves)
+    });
+    let (extra_rhs, extra_jac, extra_lu, inner) = extra.unwrap_or_default();
     Statistics {
         steps: d.number_of_steps as u64,
         error_test_failures: d.number_of_error_test_failures as u64,
         newton_iterations: d.number_of_nonlinear_solver_iterations as u64,
         newton_failures: d.number_of_nonlinear_solver_fails as u64,
-        lu_factorisations: d.number_of_linear_solver_setups as u64,
-        jacobian_evaluations: eq.jac_calls.get(),
-        rhs_evaluations: eq.rhs_calls.get(),
+        lu_factorisations: d.number_of_linear_solver_setups as u64 + extra_lu,
+        jacobian_evaluations: eq.jac_calls.get() + extra_jac,
+        rhs_evaluations: eq.rhs_calls.get() + extra_rhs,
+        inner_newton_solves: inner,
         wall_seconds,
         output_seconds,
         rhs_seconds: p.rhs,

@@ -6,9 +6,11 @@
 mod banded_lu;
 mod checked_lu;
 pub(crate) mod equations;
+pub(crate) mod newton_refresh;
 
 pub use banded_lu::BandedLu;
 pub use checked_lu::CheckedSparseLu;
+pub use newton_refresh::NewtonLu;
 
 use crate::driver::{build_problem, drive, not_started, start_clock, Common};
 use crate::{Integrator, Observer, Outcome, Problem, Status};
@@ -62,6 +64,10 @@ pub struct BdfSettings {
     pub update_rhs_jacobian_after_steps: usize,
     /// Linear solver of the Newton systems (default banded).
     pub linear_solver: LinearSolverKind,
+    /// A Newton update whose error-weighted norm exceeds this is replaced by the correction of
+    /// a full Newton solve with the matrix refreshed at every inner iterate (default `None`:
+    /// diffsol's modified Newton alone; banded solver only; see [`newton_refresh`]).
+    pub newton_refresh: Option<f64>,
 }
 
 impl Default for BdfSettings {
@@ -80,6 +86,7 @@ impl Default for BdfSettings {
             update_jacobian_after_steps: 1,
             update_rhs_jacobian_after_steps: 1,
             linear_solver: LinearSolverKind::Banded,
+            newton_refresh: None,
         }
     }
 }
@@ -119,6 +126,30 @@ impl BdfSettings {
     }
 }
 
+/// A linear solver for diffsol's Newton that may run the inner Newton solve of
+/// [`newton_refresh`] (only the banded LU does).
+trait NewtonSolver<'p>: LinearSolver<M> {
+    fn with_inner_newton(
+        _sys: &'p dyn crate::OdeSystem,
+        _trace: newton_refresh::SharedTrace,
+        _settings: newton_refresh::InnerSettings,
+    ) -> Self {
+        Self::default()
+    }
+}
+
+impl<'p> NewtonSolver<'p> for NewtonLu<'p> {
+    fn with_inner_newton(
+        sys: &'p dyn crate::OdeSystem,
+        trace: newton_refresh::SharedTrace,
+        settings: newton_refresh::InnerSettings,
+    ) -> Self {
+        NewtonLu::new(sys, trace, settings)
+    }
+}
+
+impl NewtonSolver<'_> for CheckedSparseLu {}
+
 /// The BDF integrator.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct Bdf {
@@ -138,16 +169,16 @@ impl Integrator for Bdf {
 
     fn integrate(&self, problem: &Problem<'_>, observer: &mut dyn Observer) -> Outcome {
         match self.settings.linear_solver {
-            LinearSolverKind::Banded => self.integrate_with::<BandedLu>(problem, observer),
+            LinearSolverKind::Banded => self.integrate_with::<NewtonLu>(problem, observer),
             LinearSolverKind::SparseLu => self.integrate_with::<CheckedSparseLu>(problem, observer),
         }
     }
 }
 
 impl Bdf {
-    fn integrate_with<LS: LinearSolver<M>>(
+    fn integrate_with<'p, LS: NewtonSolver<'p>>(
         &self,
-        problem: &Problem<'_>,
+        problem: &Problem<'p>,
         observer: &mut dyn Observer,
     ) -> Outcome {
         let start = start_clock();
@@ -161,7 +192,9 @@ impl Bdf {
             update_rhs_jacobian_after_steps: s.update_rhs_jacobian_after_steps,
             newton_tolerance: s.newton_tolerance,
         };
-        let mut ode = match build_problem(problem, s.validate(), &common) {
+        let trace = (s.newton_refresh.is_some() && s.linear_solver == LinearSolverKind::Banded)
+            .then(newton_refresh::SharedTrace::default);
+        let mut ode = match build_problem(problem, s.validate(), &common, trace.clone()) {
             Ok(ode) => ode,
             Err(status) => return not_started(problem, status),
         };
@@ -172,9 +205,27 @@ impl Bdf {
         o.pi_control_proportional = s.pi_proportional;
         o.pi_control_integral = s.pi_integral;
 
+        let solver = ode.bdf_state::<LS>().and_then(|state| {
+            let lu = match (&trace, s.newton_refresh) {
+                (Some(t), Some(threshold)) => LS::with_inner_newton(
+                    problem.system,
+                    t.clone(),
+                    newton_refresh::InnerSettings {
+                        threshold,
+                        tolerance: newton_refresh::INNER_TOLERANCE_FACTOR
+                            * ode.ode_options.nonlinear_solver_tolerance,
+                        max_iterations: s.max_newton_iterations,
+                        rtol: s.rtol,
+                        atol: s.atol,
+                    },
+                ),
+                _ => LS::default(),
+            };
+            diffsol::Bdf::<_, LS>::new(&ode, state, lu)
+        });
         // bound to a local so the solver (which borrows `ode`) is dropped before `ode`
         #[allow(clippy::let_and_return)]
-        let outcome = match ode.bdf::<LS>() {
+        let outcome = match solver {
             Ok(solver) => drive(solver, problem, observer, start, s.max_steps),
             Err(e) => not_started(problem, Status::InvalidProblem(e.to_string())),
         };

@@ -1,0 +1,253 @@
+//! Newton through a switching stiff mode: when a Newton update of diffsol's BDF is far larger
+//! than the error tolerance, the linear solve returns instead the correction of a full Newton
+//! solve (the matrix `I − cJ` refreshed at every inner iterate).
+//!
+//! diffsol's BDF keeps the Newton matrix of the step's start for every iteration (modified
+//! Newton). Where the Jacobian changes by orders of magnitude within a step — a stiff mode
+//! switching on inside the step, as levee's granular layer does when a face starts to yield —
+//! modified Newton diverges at the rate of that change (measured: rates 1e2–1e3) and the step
+//! is cut by 0.3 again and again, until it is shorter than the stiff mode's time scale. True
+//! Newton converges there in a few iterations. [`NewtonLu`] gives diffsol's Newton that
+//! behaviour without changing diffsol: [`super::equations::Equations`] records the iterate the
+//! residual `G(x) = x + ψ − c f(x)` was last evaluated at (with `f(x)`), so that from `G(x_k)`
+//! (the right-hand side of the solve) `G(y) = G(x_k) + (y − x_k) − c (f(y) − f(x_k))` is known
+//! for any `y`. The returned correction takes diffsol's next iterate to the converged point,
+//! where its own convergence test then sees an update below tolerance; if the inner solve does
+//! not converge, the plain modified-Newton update is returned and diffsol proceeds as before.
+
+use super::banded_lu::BandedLu;
+use crate::stats::phases::{timed, Phase};
+use crate::OdeSystem;
+use diffsol::{FaerContext, FaerSparseMat, FaerVec, LaError, Vector, VectorCommon};
+use diffsol_la::{LinearOp, LinearSolver};
+use std::cell::{Cell, RefCell};
+use std::rc::Rc;
+
+/// What [`super::equations::Equations`] records for the linear solver.
+#[derive(Debug, Default)]
+pub(crate) struct Trace {
+    /// The last point the right-hand side was evaluated at, and `f` there.
+    pub x: Vec<f64>,
+    pub f: Vec<f64>,
+    /// Jacobian values at diffsol's last linearisation point (to recover `c` of `I − cJ`).
+    pub j_lin: Vec<f64>,
+    /// Work done inside the linear solver: inner solves, and their rhs, Jacobian and LU counts.
+    pub inner_solves: u64,
+    pub extra_rhs: u64,
+    pub extra_jacobians: u64,
+    pub extra_lus: u64,
+}
+
+pub(crate) type SharedTrace = Rc<RefCell<Trace>>;
+
+/// The inner solve stops when its update is below this many times diffsol's Newton tolerance:
+/// diffsol's own next iteration, at the returned point with the matrix refreshed there, then
+/// converges it (quadratically). Measured on the figure-2 scene (N = 2500, t = 1e5): factor 1
+/// took 2 756 steps and 9 744 Jacobians, 10 took 2 808 and 8 259, 100 took 3 017 steps with
+/// 167 Newton failures.
+pub(crate) const INNER_TOLERANCE_FACTOR: f64 = 10.0;
+
+/// Settings of the inner Newton solve.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct InnerSettings {
+    /// Error-weighted norm of a modified-Newton update above which the inner solve runs.
+    pub threshold: f64,
+    /// Converged when an inner update's weighted norm is below this.
+    pub tolerance: f64,
+    pub max_iterations: usize,
+    pub rtol: f64,
+    pub atol: f64,
+}
+
+struct Inner<'a> {
+    sys: &'a dyn OdeSystem,
+    trace: SharedTrace,
+    settings: InnerSettings,
+}
+
+/// The banded LU of the Newton matrix, with the inner Newton solve described above.
+#[derive(Default)]
+pub struct NewtonLu<'a> {
+    lu: RefCell<BandedLu>,
+    inner: Option<Inner<'a>>,
+    /// `c` of diffsol's Newton matrix `I − cJ`, recovered at each linearisation.
+    c: Cell<f64>,
+    /// Positions of the diagonal in the pattern.
+    diagonal: Vec<usize>,
+}
+
+impl<'a> NewtonLu<'a> {
+    pub(crate) fn new(sys: &'a dyn OdeSystem, trace: SharedTrace, settings: InnerSettings) -> Self {
+        NewtonLu {
+            inner: Some(Inner {
+                sys,
+                trace,
+                settings,
+            }),
+            ..Default::default()
+        }
+    }
+}
+
+fn weighted_norm(d: &[f64], y: &[f64], s: &InnerSettings) -> f64 {
+    let sum: f64 = d
+        .iter()
+        .zip(y)
+        .map(|(d, y)| {
+            let w = d / (s.atol + s.rtol * y.abs());
+            w * w
+        })
+        .sum();
+    (sum / d.len().max(1) as f64).sqrt()
+}
+
+impl NewtonLu<'_> {
+    /// Refactorise at `y` (Jacobian values into `vals`).
+    fn refresh_at(&self, inner: &Inner<'_>, t: &mut Trace, y: &[f64], vals: &mut [f64]) -> bool {
+        let c = self.c.get();
+        timed(Phase::Jacobian, || inner.sys.jacobian_inplace(y, vals));
+        t.extra_jacobians += 1;
+        vals.iter_mut().for_each(|v| *v *= -c);
+        for &k in &self.diagonal {
+            vals[k] += 1.0;
+        }
+        t.extra_lus += 1;
+        let mut lu = self.lu.borrow_mut();
+        timed(Phase::Lu, || lu.refactor(Some(vals)));
+        lu.is_ok()
+    }
+
+    /// `G(y)` from `G(x_k)` into `g` (one rhs evaluation into `f`).
+    #[allow(clippy::too_many_arguments)]
+    fn residual(
+        &self,
+        inner: &Inner<'_>,
+        t: &mut Trace,
+        y: &[f64],
+        g_k: &[f64],
+        (x_k, f_k): (&[f64], &[f64]),
+        f: &mut [f64],
+        g: &mut [f64],
+    ) {
+        let c = self.c.get();
+        timed(Phase::Rhs, || inner.sys.rhs_inplace(y, f));
+        t.extra_rhs += 1;
+        for k in 0..y.len() {
+            g[k] = g_k[k] + (y[k] - x_k[k]) - c * (f[k] - f_k[k]);
+        }
+    }
+
+    /// The full Newton correction for the residual `g_k = G(x_k)` at the last iterate `x_k`,
+    /// or `None` if it does not converge.
+    fn inner_solve(&self, inner: &Inner<'_>, g_k: &[f64]) -> Option<Vec<f64>> {
+        let s = &inner.settings;
+        let mut t = inner.trace.borrow_mut();
+        t.inner_solves += 1;
+        let (x_k, f_k) = (t.x.clone(), t.f.clone());
+        let n = x_k.len();
+        // from x_k itself, not from the wild first iterate x_k − d0: on the uniform grid that
+        // start converged to spurious points (h < 0, where the mobility vanishes) and the
+        // error test then rejected the step (N = 2500: 37 183 steps against 18 601)
+        let mut y = x_k.clone();
+        let (mut f, mut e) = (vec![0.0; n], vec![0.0; n]);
+        let mut vals = vec![0.0; t.j_lin.len()];
+        for it in 0..s.max_iterations {
+            if y.iter().any(|v| !v.is_finite()) {
+                return None;
+            }
+            if it == 0 {
+                e.copy_from_slice(g_k);
+            } else {
+                self.residual(inner, &mut t, &y, g_k, (&x_k, &f_k), &mut f, &mut e);
+            }
+            if !self.refresh_at(inner, &mut t, &y, &mut vals) {
+                return None;
+            }
+            self.lu.borrow().solve(&mut e);
+            for (y, e) in y.iter_mut().zip(&e) {
+                *y -= e;
+            }
+            let norm = weighted_norm(&e, &y, s);
+            if !norm.is_finite() {
+                return None;
+            }
+            if norm < s.tolerance {
+                return Some(x_k.iter().zip(&y).map(|(a, b)| a - b).collect());
+            }
+        }
+        None
+    }
+}
+
+impl LinearSolver<FaerSparseMat<f64>> for NewtonLu<'_> {
+    fn set_sparsity<
+        C: LinearOp<T = f64, V = FaerVec<f64>, M = FaerSparseMat<f64>, C = FaerContext>,
+    >(
+        &mut self,
+        op: &C,
+    ) {
+        let lu = self.lu.get_mut();
+        lu.set_sparsity(op);
+        self.diagonal = lu.diagonal_positions();
+        if let Some(inner) = &self.inner {
+            // the Jacobian's values must be laid out as the Newton matrix's
+            let p = inner.sys.jacobian_pattern();
+            if !lu.pattern_is(&p.col_ptr, &p.row_idx) || self.diagonal.len() != p.n {
+                self.inner = None;
+            }
+        }
+    }
+
+    fn set_linearisation<
+        C: LinearOp<T = f64, V = FaerVec<f64>, M = FaerSparseMat<f64>, C = FaerContext>,
+    >(
+        &mut self,
+        op: &C,
+    ) {
+        let lu = self.lu.get_mut();
+        lu.set_linearisation(op);
+        if let Some(inner) = &self.inner {
+            // c from the diagonal entry with the largest |J|: A_kk = 1 − c J_kk
+            let t = inner.trace.borrow();
+            let a = lu.matrix_values();
+            let (mut best, mut c) = (0.0, 0.0);
+            for &k in &self.diagonal {
+                if t.j_lin[k].abs() > best {
+                    best = t.j_lin[k].abs();
+                    c = (1.0 - a[k]) / t.j_lin[k];
+                }
+            }
+            self.c.set(c);
+        }
+    }
+
+    fn solve_in_place(&self, x: &mut FaerVec<f64>) -> Result<(), LaError> {
+        let Some(inner) = &self.inner else {
+            return self.lu.borrow().solve_in_place(x);
+        };
+        let g_k = x.inner().col_as_slice(0).to_vec();
+        self.lu.borrow().solve_in_place(x)?;
+        let big = {
+            let t = inner.trace.borrow();
+            t.x.len() == g_k.len()
+                && weighted_norm(x.inner().col_as_slice(0), &t.x, &inner.settings)
+                    > inner.settings.threshold
+        };
+        if big {
+            match self.inner_solve(inner, &g_k) {
+                Some(d) => x.inner_mut().col_as_slice_mut(0).copy_from_slice(&d),
+                None => {
+                    // back to the step's own matrix; the plain update stands
+                    inner.trace.borrow_mut().extra_lus += 1;
+                    let mut lu = self.lu.borrow_mut();
+                    timed(Phase::Lu, || lu.refactor(None));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn solve_transpose_in_place(&self, x: &mut FaerVec<f64>) -> Result<(), LaError> {
+        self.lu.borrow().solve_transpose_in_place(x)
+    }
+}
