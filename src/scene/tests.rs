@@ -248,6 +248,7 @@ fn validation_rules() {
     rejects(&["solver.atol=0"], "solver.atol");
     rejects(&["solver.rk4_factor=-1"], "solver.rk4_factor");
     rejects(&["solver.max_steps=0"], "solver.max_steps");
+    rejects(&["solver.newton=\"exact\""], "solver.newton");
     rejects(&["output.times=[1, 0.5]"], "output.times[1]");
     rejects(&["output.times=[1, 1]"], "output.times[1]");
     rejects(&["output.times=[0]"], "output.times[0]");
@@ -491,4 +492,27 @@ fn default_output_times_follow_t_end() {
     // The resolved scene stores the clipped times and reads back the same.
     let s = with(&["t_end=50"]).unwrap();
     assert_eq!(Scene::from_toml_str(&s.to_toml(), &[]).unwrap(), s);
+}
+
+/// `solver.newton = "auto"` takes full Newton solves on the moving mesh only (on the uniform grid
+/// they cost more time than they save, BENCHMARKS.md); an explicit choice is kept.
+#[test]
+fn auto_newton_is_full_on_the_moving_mesh_only() {
+    let scene = |sets: &[&str]| {
+        let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+        Scene::from_toml_str("", &sets).unwrap()
+    };
+    assert_eq!(scene(&[]).newton(), NewtonKind::Full);
+    assert_eq!(
+        scene(&["domain.mesh=\"uniform\""]).newton(),
+        NewtonKind::Modified
+    );
+    assert_eq!(
+        scene(&["domain.mesh=\"uniform\"", "solver.newton=\"full\""]).newton(),
+        NewtonKind::Full
+    );
+    assert_eq!(
+        scene(&["solver.newton=\"modified\""]).newton(),
+        NewtonKind::Modified
+    );
 }

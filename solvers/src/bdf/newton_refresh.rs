@@ -217,7 +217,12 @@ impl LinearSolver<FaerSparseMat<f64>> for NewtonLu<'_> {
                     c = (1.0 - a[k]) / t.j_lin[k];
                 }
             }
-            self.c.set(c);
+            // no diagonal Jacobian entry to read c from: no inner solves at this matrix
+            self.c.set(if best > 0.0 && c.is_finite() {
+                c
+            } else {
+                f64::NAN
+            });
         }
     }
 
@@ -230,6 +235,7 @@ impl LinearSolver<FaerSparseMat<f64>> for NewtonLu<'_> {
         let big = {
             let t = inner.trace.borrow();
             t.x.len() == g_k.len()
+                && self.c.get().is_finite()
                 && weighted_norm(x.inner().col_as_slice(0), &t.x, &inner.settings)
                     > inner.settings.threshold
         };
