@@ -214,6 +214,14 @@ fn full_newton_solves_take_switching_stiff_modes_without_cutting_the_step() {
         out.stats
     };
     let (modified, full) = (run(None), run(Some(0.3)));
+    eprintln!(
+        "modified: {} steps, {} Newton failures; full: {} steps, {} failures, {} inner solves",
+        modified.steps,
+        modified.newton_failures,
+        full.steps,
+        full.newton_failures,
+        full.inner_newton_solves
+    );
     assert!(full.inner_newton_solves > 0);
     assert!(
         full.newton_failures * 3 <= modified.newton_failures && full.steps < modified.steps,
