@@ -72,6 +72,15 @@ pub trait OdeSystem {
     fn jacobian_pattern(&self) -> JacobianPattern;
     /// `values` (laid out as [`Self::jacobian_pattern`]) `= ∂f/∂y` at `y`.
     fn jacobian_inplace(&self, y: &[f64], values: &mut [f64]);
+    /// `values`, exactly the Jacobian at `y_ref` on entry, brought to the Jacobian at `y` where
+    /// it matters: an implementation may update only the entries that depend on an unknown `k`
+    /// with `|y_k − y_ref_k| > tol_k` and keep the others (the default recomputes all). With
+    /// `tol = 0` the result must equal [`Self::jacobian_inplace`] at `y` to round-off, and any
+    /// linear invariant of `f` (column sums) must survive. Used for the repeated matrix
+    /// refreshes of a full Newton solve, where the state moves at a few places only.
+    fn jacobian_update_inplace(&self, y: &[f64], _y_ref: &[f64], _tol: &[f64], values: &mut [f64]) {
+        self.jacobian_inplace(y, values)
+    }
     /// The size of a change in `y` that can switch `f` between regimes (a regularised kink),
     /// or `None` if `f` has no such switch (default).
     ///

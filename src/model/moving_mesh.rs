@@ -369,9 +369,36 @@ impl OdeSystem for MovingMeshModel {
 
     fn jacobian_inplace(&self, y: &[f64], values: &mut [f64]) {
         values.iter_mut().for_each(|v| *v = 0.0);
+        for i in 1..self.cells {
+            self.add_node_jacobian(i, y, 1.0, values);
+        }
+    }
+
+    /// Node `i`'s terms depend on the unknowns of its window: for a node one of them moved by
+    /// more than its tolerance, its contribution at `y_ref` is taken out of `values` and its
+    /// contribution at `y` put in — both whole (the flux leaving one cell enters the next), so
+    /// the columns still sum to zero over each layer's rows and the matrix keeps conserving.
+    fn jacobian_update_inplace(&self, y: &[f64], y_ref: &[f64], tol: &[f64], values: &mut [f64]) {
+        let n = self.cells;
+        for i in 1..n {
+            let moved = (0..WINDOW)
+                .any(|s| Self::global(i, s, n).is_some_and(|g| (y[g] - y_ref[g]).abs() > tol[g]));
+            if moved {
+                self.add_node_jacobian(i, y_ref, -1.0, values);
+                self.add_node_jacobian(i, y, 1.0, values);
+            }
+        }
+    }
+}
+
+impl MovingMeshModel {
+    /// Add `sign` times node `i`'s derivatives at `y` to `values` (rows `q_u, q_l` of cell
+    /// `i−1`, of cell `i`, node `i`'s own row).
+    #[inline]
+    fn add_node_jacobian(&self, i: usize, y: &[f64], sign: f64, values: &mut [f64]) {
         let n = self.cells;
         let inv = 1.0 / self.dref;
-        for i in 1..n {
+        {
             let mut local = [Dual::<WINDOW>::cst(0.0); WINDOW];
             for (s, l) in local.iter_mut().enumerate() {
                 if let Some(g) = Self::global(i, s, n) {
@@ -397,13 +424,13 @@ impl OdeSystem for MovingMeshModel {
                 if pos[0][s] == usize::MAX {
                     continue;
                 }
-                let (du, dl) = (fu.d[s] * inv, fl.d[s] * inv);
+                let (du, dl) = (sign * fu.d[s] * inv, sign * fl.d[s] * inv);
                 // F leaves cell i−1 and enters cell i
                 values[pos[0][s]] -= du;
                 values[pos[1][s]] -= dl;
                 values[pos[2][s]] += du;
                 values[pos[3][s]] += dl;
-                values[pos[4][s]] += v.d[s];
+                values[pos[4][s]] += sign * v.d[s];
             }
         }
     }
@@ -569,6 +596,95 @@ mod tests {
             e < 1e-6,
             "Jacobian at rest differs from its V > 0 limit by {e:e}"
         );
+    }
+
+    /// A partial refresh from the Jacobian at one state to another replaces the contribution of
+    /// every node whose window moved and keeps the rest: with a zero tolerance the result is the
+    /// Jacobian at the new state (to round-off), whether a few unknowns moved or all did, and
+    /// its columns still conserve each layer.
+    #[test]
+    fn partial_jacobian_refresh_is_the_jacobian_at_the_new_state() {
+        for mirror in [true, false] {
+            let m = model(mirror);
+            let y_ref = state(&m);
+            let nnz = m.jacobian_pattern().nnz();
+            let jac = |y: &[f64]| {
+                let mut v = vec![0.0; nnz];
+                m.jacobian_inplace(y, &mut v);
+                v
+            };
+            let base = jac(&y_ref);
+            let few: Vec<usize> = vec![0, 7, 8, 40, 61, y_ref.len() - 2];
+            for moved in [few, (0..y_ref.len()).collect()] {
+                let mut y = y_ref.clone();
+                for &k in &moved {
+                    y[k] *= 1.0 + 1e-3 * (k as f64 + 1.0).sin();
+                }
+                let mut v = base.clone();
+                m.jacobian_update_inplace(&y, &y_ref, &vec![0.0; y.len()], &mut v);
+                let exact = jac(&y);
+                let scale = exact.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+                let e = v
+                    .iter()
+                    .zip(&exact)
+                    .fold(0.0f64, |a, (p, q)| a.max((p - q).abs()));
+                assert!(
+                    e <= 1e-13 * scale,
+                    "mirror {mirror}, {} moved: {e:e}",
+                    moved.len()
+                );
+                assert_ne!(v, base);
+                // each layer's rows still sum to zero in every column (conservation)
+                let p = m.jacobian_pattern();
+                for col in 0..p.n {
+                    for comp in 0..2 {
+                        let (mut sum, mut mag) = (0.0f64, 0.0f64);
+                        for k in p.col_ptr[col]..p.col_ptr[col + 1] {
+                            if p.row_idx[k] % 3 == comp {
+                                sum += v[k];
+                                mag += v[k].abs();
+                            }
+                        }
+                        assert!(
+                            sum.abs() <= 1e-13 * mag.max(1e-300),
+                            "column {col}: {sum:e}"
+                        );
+                    }
+                }
+            }
+            // small moves everywhere (below the tolerance) and large ones at a few places: the
+            // kept entries are the old state's, the replaced ones the new state's, and every
+            // column still conserves each layer (a refresh that refilled the rows of a moved
+            // node from both of their nodes, without the other rows of the neighbour, did not)
+            let mut y: Vec<f64> = y_ref.iter().map(|v| v * (1.0 + 1e-6)).collect();
+            for k in [10, 11, 12, 50] {
+                y[k] *= 1.01;
+            }
+            let mut v = base.clone();
+            m.jacobian_update_inplace(&y, &y_ref, &vec![1e-4; y.len()], &mut v);
+            assert_ne!(v, base);
+            let p = m.jacobian_pattern();
+            for col in 0..p.n {
+                for comp in 0..2 {
+                    let (mut sum, mut mag) = (0.0f64, 0.0f64);
+                    for k in p.col_ptr[col]..p.col_ptr[col + 1] {
+                        if p.row_idx[k] % 3 == comp {
+                            sum += v[k];
+                            mag += v[k].abs();
+                        }
+                    }
+                    assert!(
+                        sum.abs() <= 1e-13 * mag.max(1e-300),
+                        "column {col}: {sum:e}"
+                    );
+                }
+            }
+            // unknowns moved by less than their tolerance leave the matrix as it was
+            let y: Vec<f64> = y_ref.iter().map(|v| v * (1.0 + 1e-12)).collect();
+            let mut v = base.clone();
+            m.jacobian_update_inplace(&y, &y_ref, &vec![1e-9; y.len()], &mut v);
+            assert_eq!(v, base);
+        }
     }
 
     #[test]

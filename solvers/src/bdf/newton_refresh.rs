@@ -47,6 +47,15 @@ pub(crate) type SharedTrace = Rc<RefCell<Trace>>;
 /// 167 Newton failures.
 pub(crate) const INNER_TOLERANCE_FACTOR: f64 = 10.0;
 
+/// After the first, the inner solve's matrices are refreshed only where the iterate moved from
+/// `x_k` by more than this many error weights (`atol + rtol |y|`;
+/// [`crate::OdeSystem::jacobian_update_inplace`]): the switch is local. Figure 2 (N = 2500,
+/// moving): every refresh whole 2 785 steps, 11.7 s (Jacobian 6.9 s); 1 / 3 / 10 / 30: 2 796 /
+/// 2 774 / 2 860 / 3 761 steps, 9 093 / 9 181 / 10 196 / 15 833 LUs; at 3 8.8 s (Jacobian
+/// 3.5 s). A Jacobian kept across inner solves (refreshed from a whole one every 5 solves)
+/// recomputed nearly every node and saved nothing.
+pub(crate) const PARTIAL_REFRESH: f64 = 3.0;
+
 /// Settings of the inner Newton solve.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct InnerSettings {
@@ -74,6 +83,9 @@ pub struct NewtonLu<'a> {
     c: Cell<f64>,
     /// Positions of the diagonal in the pattern.
     diagonal: Vec<usize>,
+    /// Work arrays of the inner solve, laid out as the pattern: the Jacobian, the one at `x_k`,
+    /// the Newton matrix.
+    scratch: RefCell<[Vec<f64>; 3]>,
 }
 
 impl<'a> NewtonLu<'a> {
@@ -102,18 +114,32 @@ fn weighted_norm(d: &[f64], y: &[f64], s: &InnerSettings) -> f64 {
 }
 
 impl NewtonLu<'_> {
-    /// Refactorise at `y` (Jacobian values into `vals`).
-    fn refresh_at(&self, inner: &Inner<'_>, t: &mut Trace, y: &[f64], vals: &mut [f64]) -> bool {
+    /// Refactorise at `y`: the Jacobian into `jac` — in full, or brought from `y_ref` where the
+    /// state moved by more than `tol` — and `I − cJ` into `m`.
+    fn refresh_at(
+        &self,
+        inner: &Inner<'_>,
+        t: &mut Trace,
+        y: &[f64],
+        partial: Option<(&[f64], &[f64])>,
+        jac: &mut [f64],
+        m: &mut [f64],
+    ) -> bool {
         let c = self.c.get();
-        timed(Phase::Jacobian, || inner.sys.jacobian_inplace(y, vals));
+        timed(Phase::Jacobian, || match partial {
+            None => inner.sys.jacobian_inplace(y, jac),
+            Some((y_ref, tol)) => inner.sys.jacobian_update_inplace(y, y_ref, tol, jac),
+        });
         t.extra_jacobians += 1;
-        vals.iter_mut().for_each(|v| *v *= -c);
+        for (m, j) in m.iter_mut().zip(jac.iter()) {
+            *m = -c * j;
+        }
         for &k in &self.diagonal {
-            vals[k] += 1.0;
+            m[k] += 1.0;
         }
         t.extra_lus += 1;
         let mut lu = self.lu.borrow_mut();
-        timed(Phase::Lu, || lu.refactor(Some(vals)));
+        timed(Phase::Lu, || lu.refactor(Some(m)));
         lu.is_ok()
     }
 
@@ -150,7 +176,13 @@ impl NewtonLu<'_> {
         // error test then rejected the step (N = 2500: 37 183 steps against 18 601)
         let mut y = x_k.clone();
         let (mut f, mut e) = (vec![0.0; n], vec![0.0; n]);
-        let mut vals = vec![0.0; t.j_lin.len()];
+        let nnz = t.j_lin.len();
+        let mut scratch = self.scratch.borrow_mut();
+        let [jac, base, m] = &mut *scratch;
+        for v in [&mut *jac, &mut *base, &mut *m] {
+            v.resize(nnz, 0.0);
+        }
+        let mut tol = vec![0.0; n];
         for it in 0..s.max_iterations {
             if y.iter().any(|v| !v.is_finite()) {
                 return None;
@@ -160,8 +192,21 @@ impl NewtonLu<'_> {
             } else {
                 self.residual(inner, &mut t, &y, g_k, (&x_k, &f_k), &mut f, &mut e);
             }
-            if !self.refresh_at(inner, &mut t, &y, &mut vals) {
+            // the first matrix in full at x_k; later ones only where the iterate moved
+            let partial = (it > 0).then(|| {
+                for (tk, yk) in tol.iter_mut().zip(&y) {
+                    *tk = PARTIAL_REFRESH * (s.atol + s.rtol * yk.abs());
+                }
+                (x_k.as_slice(), tol.as_slice())
+            });
+            if it > 0 {
+                jac.copy_from_slice(base);
+            }
+            if !self.refresh_at(inner, &mut t, &y, partial, jac, m) {
                 return None;
+            }
+            if it == 0 {
+                base.copy_from_slice(jac);
             }
             self.lu.borrow().solve(&mut e);
             for (y, e) in y.iter_mut().zip(&e) {
