@@ -614,6 +614,25 @@ mod tests {
                 v
             };
             let base = jac(&y_ref);
+            // each layer's rows sum to zero in every column (the matrix conserves)
+            let p = m.jacobian_pattern();
+            let conserves = |v: &[f64]| {
+                for col in 0..p.n {
+                    for comp in 0..2 {
+                        let (mut sum, mut mag) = (0.0f64, 0.0f64);
+                        for k in p.col_ptr[col]..p.col_ptr[col + 1] {
+                            if p.row_idx[k] % 3 == comp {
+                                sum += v[k];
+                                mag += v[k].abs();
+                            }
+                        }
+                        assert!(
+                            sum.abs() <= 1e-13 * mag.max(1e-300),
+                            "column {col}: {sum:e}"
+                        );
+                    }
+                }
+            };
             let few: Vec<usize> = vec![0, 7, 8, 40, 61, y_ref.len() - 2];
             for moved in [few, (0..y_ref.len()).collect()] {
                 let mut y = y_ref.clone();
@@ -634,23 +653,7 @@ mod tests {
                     moved.len()
                 );
                 assert_ne!(v, base);
-                // each layer's rows still sum to zero in every column (conservation)
-                let p = m.jacobian_pattern();
-                for col in 0..p.n {
-                    for comp in 0..2 {
-                        let (mut sum, mut mag) = (0.0f64, 0.0f64);
-                        for k in p.col_ptr[col]..p.col_ptr[col + 1] {
-                            if p.row_idx[k] % 3 == comp {
-                                sum += v[k];
-                                mag += v[k].abs();
-                            }
-                        }
-                        assert!(
-                            sum.abs() <= 1e-13 * mag.max(1e-300),
-                            "column {col}: {sum:e}"
-                        );
-                    }
-                }
+                conserves(&v);
             }
             // small moves everywhere (below the tolerance) and large ones at a few places: the
             // kept entries are the old state's, the replaced ones the new state's, and every
@@ -663,22 +666,7 @@ mod tests {
             let mut v = base.clone();
             m.jacobian_update_inplace(&y, &y_ref, &vec![1e-4; y.len()], &mut v);
             assert_ne!(v, base);
-            let p = m.jacobian_pattern();
-            for col in 0..p.n {
-                for comp in 0..2 {
-                    let (mut sum, mut mag) = (0.0f64, 0.0f64);
-                    for k in p.col_ptr[col]..p.col_ptr[col + 1] {
-                        if p.row_idx[k] % 3 == comp {
-                            sum += v[k];
-                            mag += v[k].abs();
-                        }
-                    }
-                    assert!(
-                        sum.abs() <= 1e-13 * mag.max(1e-300),
-                        "column {col}: {sum:e}"
-                    );
-                }
-            }
+            conserves(&v);
             // unknowns moved by less than their tolerance leave the matrix as it was
             let y: Vec<f64> = y_ref.iter().map(|v| v * (1.0 + 1e-12)).collect();
             let mut v = base.clone();
