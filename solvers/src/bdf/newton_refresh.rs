@@ -14,6 +14,9 @@
 //! for any `y`. The returned correction takes diffsol's next iterate to the converged point,
 //! where its own convergence test then sees an update below tolerance; if the inner solve does
 //! not converge, the plain modified-Newton update is returned and diffsol proceeds as before.
+//! The first matrix of an inner solve is a whole Jacobian at `x_k`; the later ones are brought
+//! from it only where the iterate moved ([`crate::OdeSystem::jacobian_update_inplace`]), since
+//! such a switch is local.
 
 use super::banded_lu::BandedLu;
 use crate::stats::phases::{timed, Phase};
