@@ -398,40 +398,38 @@ impl MovingMeshModel {
     fn add_node_jacobian(&self, i: usize, y: &[f64], sign: f64, values: &mut [f64]) {
         let n = self.cells;
         let inv = 1.0 / self.dref;
-        {
-            let mut local = [Dual::<WINDOW>::cst(0.0); WINDOW];
-            for (s, l) in local.iter_mut().enumerate() {
-                if let Some(g) = Self::global(i, s, n) {
-                    *l = Dual::var(y[g], s);
-                }
+        let mut local = [Dual::<WINDOW>::cst(0.0); WINDOW];
+        for (s, l) in local.iter_mut().enumerate() {
+            if let Some(g) = Self::global(i, s, n) {
+                *l = Dual::var(y[g], s);
             }
-            let base = (PER_CELL * i) as isize - 7;
-            let slot = |g: usize| (g as isize - base) as usize;
-            let (a, b) = (self.a, self.b);
-            let x = |k: usize| {
-                if k == 0 {
-                    Dual::cst(a)
-                } else if k == n {
-                    Dual::cst(b)
-                } else {
-                    local[slot(PER_CELL * (k - 1) + 2)]
-                }
-            };
-            let q = |c: usize, comp: usize| local[slot(PER_CELL * c + comp)];
-            let [fu, fl, v] = self.node_terms(i, q, x);
-            let pos = &self.positions[i - 1];
-            for s in 0..WINDOW {
-                if pos[0][s] == usize::MAX {
-                    continue;
-                }
-                let (du, dl) = (sign * fu.d[s] * inv, sign * fl.d[s] * inv);
-                // F leaves cell i−1 and enters cell i
-                values[pos[0][s]] -= du;
-                values[pos[1][s]] -= dl;
-                values[pos[2][s]] += du;
-                values[pos[3][s]] += dl;
-                values[pos[4][s]] += sign * v.d[s];
+        }
+        let base = (PER_CELL * i) as isize - 7;
+        let slot = |g: usize| (g as isize - base) as usize;
+        let (a, b) = (self.a, self.b);
+        let x = |k: usize| {
+            if k == 0 {
+                Dual::cst(a)
+            } else if k == n {
+                Dual::cst(b)
+            } else {
+                local[slot(PER_CELL * (k - 1) + 2)]
             }
+        };
+        let q = |c: usize, comp: usize| local[slot(PER_CELL * c + comp)];
+        let [fu, fl, v] = self.node_terms(i, q, x);
+        let pos = &self.positions[i - 1];
+        for s in 0..WINDOW {
+            if pos[0][s] == usize::MAX {
+                continue;
+            }
+            let (du, dl) = (sign * fu.d[s] * inv, sign * fl.d[s] * inv);
+            // F leaves cell i−1 and enters cell i
+            values[pos[0][s]] -= du;
+            values[pos[1][s]] -= dl;
+            values[pos[2][s]] += du;
+            values[pos[3][s]] += dl;
+            values[pos[4][s]] += sign * v.d[s];
         }
     }
 }

@@ -340,8 +340,9 @@ pub fn integrator(scene: &Scene, dx: f64) -> Box<dyn Integrator> {
 }
 
 /// `solver.newton = "full"`: a Newton update above this error-weighted norm starts a full
-/// Newton solve. Figure 2 on the moving mesh (N = 2500, t = 1e5): 0.3 took 2 808 steps with 28
-/// Newton failures; 1 took 3 300 steps with 167.
+/// Newton solve. Figure 2 on the moving mesh (N = 2500, t = 1e5, whole refreshes;
+/// BENCHMARKS.md): 0.3 / 1 / 3 took 2 785 / 2 872 / 4 736 steps with 16 / 63 / 1 477 Newton
+/// failures.
 const FULL_NEWTON_THRESHOLD: f64 = 0.3;
 
 /// The integrator a scene asks for, BDF starting with step `h0` if given (resume).
@@ -349,7 +350,6 @@ pub fn integrator_with_h0(scene: &Scene, dx: f64, h0: Option<f64>) -> Box<dyn In
     let s = &scene.solver;
     match s.method {
         Method::Bdf => {
-            let defaults = BdfSettings::default();
             let full = scene.newton() == NewtonKind::Full;
             Box::new(Bdf::new(BdfSettings {
                 rtol: s.rtol,
@@ -360,7 +360,7 @@ pub fn integrator_with_h0(scene: &Scene, dx: f64, h0: Option<f64>) -> Box<dyn In
                 // the full Newton solves refresh the matrix where it changes within a step
                 update_jacobian_after_steps: if full { 5 } else { 1 },
                 update_rhs_jacobian_after_steps: if full { 5 } else { 1 },
-                ..defaults
+                ..BdfSettings::default()
             }))
         }
         Method::Rk4 => {

@@ -206,10 +206,10 @@ impl Bdf {
         o.pi_control_integral = s.pi_integral;
 
         let solver = ode.bdf_state::<LS>().and_then(|state| {
-            let lu = match (&trace, s.newton_refresh) {
-                (Some(t), Some(threshold)) => LS::with_inner_newton(
+            let lu = match trace.clone().zip(s.newton_refresh) {
+                Some((t, threshold)) => LS::with_inner_newton(
                     problem.system,
-                    t.clone(),
+                    t,
                     newton_refresh::InnerSettings {
                         threshold,
                         tolerance: newton_refresh::INNER_TOLERANCE_FACTOR
@@ -219,7 +219,7 @@ impl Bdf {
                         atol: s.atol,
                     },
                 ),
-                _ => LS::default(),
+                None => LS::default(),
             };
             diffsol::Bdf::<_, LS>::new(&ode, state, lu)
         });

@@ -89,6 +89,8 @@ pub struct NewtonLu<'a> {
     /// Work arrays of the inner solve, laid out as the pattern: the Jacobian, the one at `x_k`,
     /// the Newton matrix.
     scratch: RefCell<[Vec<f64>; 3]>,
+    /// The right-hand side of the last solve (`G(x_k)`), kept for the inner solve.
+    rhs: RefCell<Vec<f64>>,
 }
 
 impl<'a> NewtonLu<'a> {
@@ -278,7 +280,9 @@ impl LinearSolver<FaerSparseMat<f64>> for NewtonLu<'_> {
         let Some(inner) = &self.inner else {
             return self.lu.borrow().solve_in_place(x);
         };
-        let g_k = x.inner().col_as_slice(0).to_vec();
+        let mut g_k = self.rhs.borrow_mut();
+        g_k.clear();
+        g_k.extend_from_slice(x.inner().col_as_slice(0));
         self.lu.borrow().solve_in_place(x)?;
         let big = {
             let t = inner.trace.borrow();
