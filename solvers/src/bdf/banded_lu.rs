@@ -22,7 +22,14 @@ pub struct BandedLu {
     /// Column-major band storage with `kl` extra rows for pivoting fill-in.
     ab: Vec<f64>,
     ipiv: Vec<usize>,
+    /// Per column `j`: the last column step `j`'s row operations reached (`ju` of `dgbtf2`).
+    reach: Vec<usize>,
+    /// The values (pattern order) of the last successful factorisation, so that a matrix
+    /// which differs from it only from some column on is refactorised from there.
+    factored: Vec<f64>,
     failure: Option<String>,
+    /// Columns factorised, in all (work counter for tests and benchmarks).
+    pub(crate) columns_factored: u64,
 }
 
 fn failure(msg: String) -> LaError {
@@ -63,23 +70,19 @@ impl BandedLu {
         };
         lu.ab = vec![0.0; lu.ldab() * p.n];
         lu.ipiv = vec![0; p.n];
+        lu.reach = vec![0; p.n];
         lu
     }
 
-    /// Factorise the matrix with values `vals` in pattern `p`.
+    /// Factorise the matrix with values `vals` in pattern `p`, in full.
     pub fn factor_values(
         &mut self,
         p: &crate::JacobianPattern,
         vals: &[f64],
     ) -> Result<(), String> {
-        self.ab.iter_mut().for_each(|v| *v = 0.0);
-        for j in 0..p.n {
-            for k in p.col_ptr[j]..p.col_ptr[j + 1] {
-                let at = self.idx(p.row_idx[k], j);
-                self.ab[at] = vals[k];
-            }
-        }
-        self.factor()
+        self.factored.clear();
+        self.refactor_values(&p.col_ptr, &p.row_idx, vals);
+        self.failure.clone().map_or(Ok(()), Err)
     }
 
     /// Solve `A x = b` in place with the last factorisation.
@@ -89,11 +92,39 @@ impl BandedLu {
 
     /// `dgbtf2`, specialised for the bandwidths levee's models have (`kl` = 5 on the uniform
     /// grid, 8 on the moving mesh) so that the inner loops have a fixed length.
-    fn factor(&mut self) -> Result<(), String> {
+    /// Factorise columns `start..n`, the columns before `start` being factorised already and
+    /// the later ones brought up to step `start` ([`Self::replay_onto`]).
+    fn factor_from(&mut self, start: usize) -> Result<(), String> {
+        self.columns_factored += (self.n - start) as u64;
         match self.kl {
-            5 => self.factor_with::<5>(),
-            8 => self.factor_with::<8>(),
-            _ => self.factor_with::<0>(),
+            5 => self.factor_with::<5>(start),
+            8 => self.factor_with::<8>(start),
+            _ => self.factor_with::<0>(start),
+        }
+    }
+
+    /// Apply the row interchanges and eliminations of steps `< p` (unchanged, as the columns
+    /// before `p` are) to the freshly loaded columns `p..`: only steps `p − kl − ku ..= p − 1`
+    /// reach them, each up to its own `reach`.
+    fn replay_onto(&mut self, p: usize) {
+        let (n, kl, kv) = (self.n, self.kl, self.kl + self.ku);
+        let ld = self.ldab();
+        for j in p.saturating_sub(kv)..p {
+            let km = kl.min(n - 1 - j);
+            let jp = self.ipiv[j] - j;
+            let lcol = j * ld + kv;
+            for c in p..=self.reach[j] {
+                let at = c * ld + kv + j - c; // A(j, c)
+                if jp != 0 {
+                    self.ab.swap(at, at + jp);
+                }
+                let ujc = self.ab[at];
+                if ujc != 0.0 {
+                    for k in 1..=km {
+                        self.ab[at + k] -= self.ab[lcol + k] * ujc;
+                    }
+                }
+            }
         }
     }
 
@@ -102,13 +133,13 @@ impl BandedLu {
     /// slice of at most `kl` entries (the sub-diagonal part of a column); `K = kl` (or 0 for
     /// any `kl`) fixes its length wherever the column is a full one.
     #[inline(always)]
-    fn factor_with<const K: usize>(&mut self) -> Result<(), String> {
+    fn factor_with<const K: usize>(&mut self, start: usize) -> Result<(), String> {
         let (n, kl, ku) = (self.n, self.kl, self.ku);
         let kv = kl + ku;
         let ld = self.ldab();
         let ab = &mut self.ab[..];
-        let mut ju = 0usize;
-        for j in 0..n {
+        let mut ju = if start > 0 { self.reach[start - 1] } else { 0 };
+        for j in start..n {
             let km = if K > 0 && j + K < n {
                 K
             } else {
@@ -128,6 +159,7 @@ impl BandedLu {
                 return Err(format!("zero or non-finite pivot in column {j}"));
             }
             ju = ju.max((j + ku + jp).min(n - 1));
+            self.reach[j] = ju;
             if jp != 0 {
                 // A(j, c) and A(j + jp, c) for c = j..=ju: stride ld − 1 along a row
                 for c in j..=ju {
@@ -242,29 +274,53 @@ impl BandedLu {
 impl BandedLu {
     /// Fill the band from the matrix's values (`vals`, in its pattern's order, or its own) and
     /// factorise.
+    ///
+    /// Only the columns from the first one whose values differ from the last factorised
+    /// matrix are refactorised: the factors of the columns before it are unchanged (with
+    /// partial pivoting too — step `j` reads only columns `≤ j`), and the inner Newton solve's
+    /// refreshed matrices differ from the previous one only near the nodes that moved.
     pub(crate) fn refactor(&mut self, vals: Option<&[f64]>) {
         let Some(a) = self.a.take() else {
             self.failure = Some("LU used before its sparsity was set".into());
             return;
         };
-        self.ab.iter_mut().for_each(|v| *v = 0.0);
-        {
-            let m = &a.inner()[0];
-            let vals = vals.unwrap_or(m.val());
-            let col_ptr = m.col_ptr();
-            let rows = m.row_idx();
-            for j in 0..m.ncols() {
+        let m = &a.inner()[0];
+        self.refactor_values(m.col_ptr(), m.row_idx(), vals.unwrap_or(m.val()));
+        self.a = Some(a);
+    }
+
+    /// [`Self::refactor`] for values `vals` in the pattern `(col_ptr, rows)`.
+    fn refactor_values(&mut self, col_ptr: &[usize], rows: &[usize], vals: &[f64]) {
+        let n = self.n;
+        let first = if self.factored.len() == vals.len() {
+            (0..n)
+                .find(|&j| {
+                    let r = col_ptr[j]..col_ptr[j + 1];
+                    vals[r.clone()] != self.factored[r]
+                })
+                .unwrap_or(n)
+        } else {
+            0
+        };
+        if first < n || self.factored.is_empty() {
+            let ld = self.ldab();
+            self.ab[first * ld..].iter_mut().for_each(|v| *v = 0.0);
+            for j in first..n {
                 for k in col_ptr[j]..col_ptr[j + 1] {
                     let at = self.idx(rows[k], j);
                     self.ab[at] = vals[k];
                 }
             }
+            self.replay_onto(first);
+            let result = self.factor_from(first);
+            self.factored.clear();
+            if result.is_ok() {
+                self.factored.extend_from_slice(vals);
+            }
+            self.failure = result
+                .err()
+                .map(|e| format!("banded LU failed (singular Newton matrix?): {e}"));
         }
-        self.a = Some(a);
-        self.failure = self
-            .factor()
-            .err()
-            .map(|e| format!("banded LU failed (singular Newton matrix?): {e}"));
     }
 
     /// Whether the matrix's pattern is `(col_ptr, row_idx)`.
@@ -326,6 +382,8 @@ impl LinearSolver<FaerSparseMat<f64>> for BandedLu {
         self.ku = ku;
         self.ab = vec![0.0; self.ldab() * self.n];
         self.ipiv = vec![0; self.n];
+        self.reach = vec![0; self.n];
+        self.factored.clear();
         self.failure = None;
         self.a = Some(a);
     }
@@ -371,6 +429,7 @@ mod tests {
         };
         lu.ab = vec![0.0; lu.ldab() * n];
         lu.ipiv = vec![0; n];
+        lu.reach = vec![0; n];
         let mut dense = vec![vec![0.0; n]; n];
         let mut seed = 12345u64;
         let mut rnd = || {
@@ -388,7 +447,7 @@ mod tests {
                 lu.ab[at] = v;
             }
         }
-        lu.factor().unwrap();
+        lu.factor_from(0).unwrap();
         let x: Vec<f64> = (0..n).map(|i| (i as f64).sin()).collect();
         for transpose in [false, true] {
             let mut b: Vec<f64> = (0..n)
@@ -412,6 +471,71 @@ mod tests {
         );
     }
 
+    /// A full band of width (`kl`, `ku`) on `n` unknowns, and random values with a small
+    /// diagonal (so that rows are interchanged).
+    fn random_band(
+        n: usize,
+        kl: usize,
+        ku: usize,
+        seed: u64,
+    ) -> (crate::JacobianPattern, Vec<f64>) {
+        let (mut col_ptr, mut row_idx, mut vals) = (vec![0], Vec::new(), Vec::new());
+        let mut seed = seed;
+        for j in 0..n {
+            for i in j.saturating_sub(ku)..=(j + kl).min(n - 1) {
+                seed = seed
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                let r = ((seed >> 33) as f64 / (1u64 << 31) as f64) - 0.5;
+                row_idx.push(i);
+                vals.push(if i == j { 0.01 * r } else { r });
+            }
+            col_ptr.push(row_idx.len());
+        }
+        (
+            crate::JacobianPattern {
+                n,
+                col_ptr,
+                row_idx,
+            },
+            vals,
+        )
+    }
+
+    /// A matrix that differs from the last one only from column `p` on is refactorised from
+    /// there, to exactly the factors (bit for bit) that a factorisation from scratch gives.
+    #[test]
+    fn refactorisation_restarts_at_the_first_changed_column() {
+        let (n, kl, ku) = (60usize, 8usize, 8usize);
+        let (pat, old) = random_band(n, kl, ku, 7);
+        let (_, other) = random_band(n, kl, ku, 99);
+        for p in [0usize, 1, 17, 40, n - 1] {
+            // the values of columns ≥ p replaced, rows above p included
+            let mut new = old.clone();
+            let from = pat.col_ptr[p];
+            new[from..].copy_from_slice(&other[from..]);
+            let mut lu = BandedLu::for_pattern(&pat);
+            lu.factor_values(&pat, &old).unwrap();
+            let before = lu.columns_factored;
+            lu.refactor_values(&pat.col_ptr, &pat.row_idx, &new);
+            assert!(lu.is_ok());
+            assert_eq!(lu.columns_factored - before, (n - p) as u64, "p = {p}");
+            let mut fresh = BandedLu::for_pattern(&pat);
+            fresh.factor_values(&pat, &new).unwrap();
+            assert_eq!(lu.ipiv, fresh.ipiv, "p = {p}");
+            assert!(lu.ipiv.iter().enumerate().any(|(j, &q)| q != j));
+            let same = lu
+                .ab
+                .iter()
+                .zip(&fresh.ab)
+                .all(|(a, b)| a.to_bits() == b.to_bits());
+            assert!(same, "p = {p}: factors differ");
+            // the same values again: nothing to do
+            lu.refactor_values(&pat.col_ptr, &pat.row_idx, &new);
+            assert_eq!(lu.columns_factored - before, (n - p) as u64);
+        }
+    }
+
     #[test]
     fn singular_matrix_is_an_error() {
         let mut lu = BandedLu {
@@ -422,6 +546,7 @@ mod tests {
         };
         lu.ab = vec![0.0; lu.ldab() * 3];
         lu.ipiv = vec![0; 3];
-        assert!(lu.factor().is_err());
+        lu.reach = vec![0; 3];
+        assert!(lu.factor_from(0).is_err());
     }
 }
