@@ -200,6 +200,26 @@ fn moving_mesh_jacobian_at_states_of_a_run() {
     }
 }
 
+/// A very runny liquid (α = 1e3) to t = 1e5: late steps of size ~1e3 make the Newton matrix's
+/// entries ~1e12, whose factorisation's round-off moved the volumes by +9.6e-12 / −2.5e-12
+/// before the linear solves kept the invariants exactly (measured with that switched off).
+#[test]
+fn volumes_are_kept_to_round_off_through_huge_steps() {
+    let dir = std::env::temp_dir().join(format!("levee-alpha-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let s = run_to_file(
+        &[
+            "physics.alpha=1e3",
+            "domain.cells=400",
+            "domain.mesh=moving",
+        ],
+        &dir.join("alpha.h5"),
+    );
+    let (du, dl) = s.mass_change();
+    assert!(du.abs() < 1e-13 && dl.abs() < 1e-13, "{du:e} {dl:e}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 /// A moving-mesh run file: the uniform-grid outputs as always, the node positions beside them
 /// (`/trajectory/mesh_x(t, node)`), increasing in every row, with both ends on the walls, and
 /// the liquid volume conserved through the remap.

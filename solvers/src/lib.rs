@@ -30,7 +30,7 @@ pub use observer::{NullObserver, Observer, Recorder};
 pub use rk4::Rk4;
 pub use stats::Statistics;
 pub use status::{Status, StopInfo};
-pub use system::{JacobianPattern, OdeSystem};
+pub use system::{JacobianPattern, LinearInvariant, OdeSystem};
 
 /// An initial-value problem: advance `system` from `y0` at `t0` to `t_end`, reporting the state
 /// at each of `output_times` (sorted, within `(t0, t_end]`).

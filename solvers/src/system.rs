@@ -55,6 +55,14 @@ impl JacobianPattern {
     }
 }
 
+/// A linear invariant of an ODE system: `Σ_k weights_k f_{indices_k}(y) = 0` for every `y`
+/// (a conserved volume), so that `Σ_k weights_k y_{indices_k}` is constant in time.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LinearInvariant {
+    pub indices: Vec<usize>,
+    pub weights: Vec<f64>,
+}
+
 /// An autonomous ODE system `dy/dt = f(y)` with an analytic sparse Jacobian.
 ///
 /// Implementations must be pure: the same `y` gives the same output.
@@ -80,6 +88,13 @@ pub trait OdeSystem {
     /// refreshes of a full Newton solve, where the state moves at a few places only.
     fn jacobian_update_inplace(&self, y: &[f64], _y_ref: &[f64], _tol: &[f64], values: &mut [f64]) {
         self.jacobian_inplace(y, values)
+    }
+    /// The system's linear invariants (default none). An implicit method's Newton matrix
+    /// `I − cJ` then has the same invariants, and its linear solves are made to keep them
+    /// exactly: with entries of size `c|J|` ~ 1e9 the round-off of the factorisation
+    /// otherwise lets the invariant drift step by step.
+    fn linear_invariants(&self) -> Vec<LinearInvariant> {
+        Vec::new()
     }
     /// The size of a change in `y` that can switch `f` between regimes (a regularised kink),
     /// or `None` if `f` has no such switch (default).

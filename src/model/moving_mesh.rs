@@ -45,7 +45,7 @@ pub use crate::model::mesh_layout::{MeshLayout, NodeKind};
 use crate::model::physics::flux::{kt_flux, FaceStates, FluxParams, STENCIL};
 use crate::model::physics::real::{Dual, Real};
 use crate::model::two_layer::GenericRhs;
-use levee_solvers::{JacobianPattern, OdeSystem};
+use levee_solvers::{JacobianPattern, LinearInvariant, OdeSystem};
 
 /// Unknowns per cell: `q_u`, `q_l`, right node.
 const PER_CELL: usize = 3;
@@ -355,6 +355,16 @@ impl OdeSystem for MovingMeshModel {
 
     fn jacobian_pattern(&self) -> JacobianPattern {
         self.pattern.clone()
+    }
+
+    /// Each layer's volume `Σ_c q_c Δ_ref`.
+    fn linear_invariants(&self) -> Vec<LinearInvariant> {
+        (0..2)
+            .map(|comp| LinearInvariant {
+                indices: (0..self.cells).map(|c| PER_CELL * c + comp).collect(),
+                weights: vec![1.0; self.cells],
+            })
+            .collect()
     }
 
     /// As on the uniform grid, `√δ` times the smallest initial cell width.

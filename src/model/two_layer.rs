@@ -15,7 +15,7 @@
 use crate::model::grid::Grid;
 use crate::model::physics::flux::{face_flux, FluxParams, STENCIL};
 use crate::model::physics::real::{Dual, Real};
-use levee_solvers::{JacobianPattern, OdeSystem};
+use levee_solvers::{JacobianPattern, LinearInvariant, OdeSystem};
 
 /// The semi-discrete two-layer model on a grid.
 #[derive(Debug, Clone)]
@@ -164,6 +164,17 @@ impl OdeSystem for TwoLayerModel {
 
     fn jacobian_pattern(&self) -> JacobianPattern {
         self.pattern.clone()
+    }
+
+    /// Each layer's volume `Σ_j V_j h_j` (`V_j` the cell's volume in the grid's geometry).
+    fn linear_invariants(&self) -> Vec<LinearInvariant> {
+        let n = self.cells();
+        (0..2)
+            .map(|comp| LinearInvariant {
+                indices: (0..n).map(|j| 2 * j + comp).collect(),
+                weights: self.grid.inv_volume[..n].iter().map(|v| 1.0 / v).collect(),
+            })
+            .collect()
     }
 
     /// A slope change of `√δ` switches a face between rigid and yielded; across one cell that

@@ -27,7 +27,8 @@ pub(crate) struct Equations<'a> {
     pub(crate) rhs_calls: Cell<u64>,
     pub(crate) jac_calls: Cell<u64>,
     jac_scratch: RefCell<Vec<f64>>,
-    /// What the inner Newton solve of [`super::newton_refresh`] needs, if it is on.
+    /// What the banded LU of [`super::newton_refresh`] reads of diffsol's iterates (to keep
+    /// the invariants and for inner Newton solves).
     trace: Option<super::newton_refresh::SharedTrace>,
 }
 

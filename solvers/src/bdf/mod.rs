@@ -126,25 +126,23 @@ impl BdfSettings {
     }
 }
 
-/// A linear solver for diffsol's Newton that may run the inner Newton solve of
-/// [`newton_refresh`] (only the banded LU does).
+/// A linear solver for diffsol's Newton that may keep the system's linear invariants and run
+/// the inner Newton solve of [`newton_refresh`] (only the banded LU does).
 trait NewtonSolver<'p>: LinearSolver<M> {
-    fn with_inner_newton(
+    fn for_system(
         _sys: &'p dyn crate::OdeSystem,
-        _trace: newton_refresh::SharedTrace,
-        _settings: newton_refresh::InnerSettings,
+        _inner: Option<(newton_refresh::SharedTrace, newton_refresh::InnerSettings)>,
     ) -> Self {
         Self::default()
     }
 }
 
 impl<'p> NewtonSolver<'p> for NewtonLu<'p> {
-    fn with_inner_newton(
+    fn for_system(
         sys: &'p dyn crate::OdeSystem,
-        trace: newton_refresh::SharedTrace,
-        settings: newton_refresh::InnerSettings,
+        inner: Option<(newton_refresh::SharedTrace, newton_refresh::InnerSettings)>,
     ) -> Self {
-        NewtonLu::new(sys, trace, settings)
+        NewtonLu::new(sys, inner)
     }
 }
 
@@ -192,7 +190,8 @@ impl Bdf {
             update_rhs_jacobian_after_steps: s.update_rhs_jacobian_after_steps,
             newton_tolerance: s.newton_tolerance,
         };
-        let trace = (s.newton_refresh.is_some() && s.linear_solver == LinearSolverKind::Banded)
+        // the banded LU reads diffsol's iterates: to keep the invariants, and for inner solves
+        let trace = (s.linear_solver == LinearSolverKind::Banded)
             .then(newton_refresh::SharedTrace::default);
         let mut ode = match build_problem(problem, s.validate(), &common, trace.clone()) {
             Ok(ode) => ode,
@@ -206,21 +205,18 @@ impl Bdf {
         o.pi_control_integral = s.pi_integral;
 
         let solver = ode.bdf_state::<LS>().and_then(|state| {
-            let lu = match trace.clone().zip(s.newton_refresh) {
-                Some((t, threshold)) => LS::with_inner_newton(
-                    problem.system,
-                    t,
-                    newton_refresh::InnerSettings {
-                        threshold,
-                        tolerance: newton_refresh::INNER_TOLERANCE_FACTOR
-                            * ode.ode_options.nonlinear_solver_tolerance,
-                        max_iterations: s.max_newton_iterations,
-                        rtol: s.rtol,
-                        atol: s.atol,
-                    },
-                ),
-                None => LS::default(),
-            };
+            let inner = trace.clone().map(|t| {
+                let settings = newton_refresh::InnerSettings {
+                    threshold: s.newton_refresh,
+                    tolerance: newton_refresh::INNER_TOLERANCE_FACTOR
+                        * ode.ode_options.nonlinear_solver_tolerance,
+                    max_iterations: s.max_newton_iterations,
+                    rtol: s.rtol,
+                    atol: s.atol,
+                };
+                (t, settings)
+            });
+            let lu = LS::for_system(problem.system, inner);
             diffsol::Bdf::<_, LS>::new(&ode, state, lu)
         });
         // bound to a local so the solver (which borrows `ode`) is dropped before `ode`

@@ -17,10 +17,14 @@
 //! The first matrix of an inner solve is a whole Jacobian at `x_k`; the later ones are brought
 //! from it only where the iterate moved ([`crate::OdeSystem::jacobian_update_inplace`]), since
 //! such a switch is local.
+//!
+//! The same LU keeps the system's linear invariants ([`crate::OdeSystem::linear_invariants`])
+//! exactly in every converging update: `I − cJ` has them (`wᵀ(I − cJ) = wᵀ`), but with entries
+//! of size `c|J|` ~ 1e12 the factorisation's round-off does not.
 
 use super::banded_lu::BandedLu;
 use crate::stats::phases::{timed, Phase};
-use crate::OdeSystem;
+use crate::{LinearInvariant, OdeSystem};
 use diffsol::{FaerContext, FaerSparseMat, FaerVec, LaError, Vector, VectorCommon};
 use diffsol_la::{LinearOp, LinearSolver};
 use std::cell::{Cell, RefCell};
@@ -59,11 +63,20 @@ pub(crate) const INNER_TOLERANCE_FACTOR: f64 = 10.0;
 /// recomputed nearly every node and saved nothing.
 pub(crate) const PARTIAL_REFRESH: f64 = 3.0;
 
+/// Linear solves whose update has an error-weighted norm up to this keep the system's
+/// invariants exactly ([`NewtonLu::keep_invariants`]). The α = 1e3 extreme case (N = 1000,
+/// t = 1e5): without, volume changes −3.8e-12 / +2.5e-12 (4 401 steps, 431 Newton failures);
+/// every update mended, −2.2e-15 but 5 790 steps and 1 438 failures (the wild updates of
+/// diverging iterations, with invariant errors up to 7 % of their size, made worse); below 1,
+/// −1.0e-14 / +1.8e-16 in 4 092 steps with 236 failures.
+pub(crate) const KEEP_INVARIANTS_BELOW: f64 = 1.0;
+
 /// Settings of the inner Newton solve.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct InnerSettings {
-    /// Error-weighted norm of a modified-Newton update above which the inner solve runs.
-    pub threshold: f64,
+    /// Error-weighted norm of a modified-Newton update above which the inner solve runs
+    /// (`None`: never; the LU then only keeps the invariants).
+    pub threshold: Option<f64>,
     /// Converged when an inner update's weighted norm is below this.
     pub tolerance: f64,
     pub max_iterations: usize,
@@ -91,17 +104,50 @@ pub struct NewtonLu<'a> {
     scratch: RefCell<[Vec<f64>; 3]>,
     /// The right-hand side of the last solve (`G(x_k)`), kept for the inner solve.
     rhs: RefCell<Vec<f64>>,
+    /// The system's linear invariants, which every solve keeps exactly.
+    invariants: Vec<LinearInvariant>,
 }
 
 impl<'a> NewtonLu<'a> {
-    pub(crate) fn new(sys: &'a dyn OdeSystem, trace: SharedTrace, settings: InnerSettings) -> Self {
+    /// The LU for `sys`'s Newton matrices, keeping its linear invariants, and with the inner
+    /// solve if `inner` is given.
+    pub(crate) fn new(sys: &'a dyn OdeSystem, inner: Option<(SharedTrace, InnerSettings)>) -> Self {
         NewtonLu {
-            inner: Some(Inner {
+            inner: inner.map(|(trace, settings)| Inner {
                 sys,
                 trace,
                 settings,
             }),
+            invariants: sys.linear_invariants(),
             ..Default::default()
+        }
+    }
+
+    /// Make `x`, a solution of `A x = b` for a Newton matrix with the system's invariants
+    /// (`wᵀA = wᵀ`), keep them exactly — `wᵀx = wᵀb` — by the change `λ w_k |x_k|` (each
+    /// component in proportion to itself, so that unknowns the update leaves alone stay
+    /// alone). Only an update within [`KEEP_INVARIANTS_BELOW`] of the iterate `y` is mended:
+    /// there the difference is the solve's round-off, which with entries of size `c|J|`
+    /// ~ 1e12 reaches the invariant's last digits step after step; a wild update of a
+    /// diverging iteration is left as the factorisation gives it.
+    fn keep_invariants(&self, b: &[f64], x: &mut [f64], y: &[f64]) {
+        let Some(inner) = &self.inner else { return };
+        if y.len() != x.len() || weighted_norm(x, y, &inner.settings) > KEEP_INVARIANTS_BELOW {
+            return;
+        }
+        for inv in &self.invariants {
+            let (mut wb, mut wx, mut wwx) = (0.0, 0.0, 0.0);
+            for (&k, &w) in inv.indices.iter().zip(&inv.weights) {
+                wb += w * b[k];
+                wx += w * x[k];
+                wwx += w * w * x[k].abs();
+            }
+            let lambda = (wb - wx) / wwx;
+            if lambda.is_finite() {
+                for (&k, &w) in inv.indices.iter().zip(&inv.weights) {
+                    x[k] += lambda * w * x[k].abs();
+                }
+            }
         }
     }
 }
@@ -180,40 +226,18 @@ impl NewtonLu<'_> {
         // start converged to spurious points (h < 0, where the mobility vanishes) and the
         // error test then rejected the step (N = 2500: 37 183 steps against 18 601)
         let mut y = x_k.clone();
-        let (mut f, mut e) = (vec![0.0; n], vec![0.0; n]);
+        let mut e = vec![0.0; n];
+        let mut work = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
         let nnz = t.j_lin.len();
-        let mut scratch = self.scratch.borrow_mut();
-        let [jac, base, m] = &mut *scratch;
-        for v in [&mut *jac, &mut *base, &mut *m] {
+        for v in self.scratch.borrow_mut().iter_mut() {
             v.resize(nnz, 0.0);
         }
-        let mut tol = vec![0.0; n];
         for it in 0..s.max_iterations {
             if y.iter().any(|v| !v.is_finite()) {
                 return None;
             }
-            if it == 0 {
-                e.copy_from_slice(g_k);
-            } else {
-                self.residual(inner, &mut t, &y, g_k, (&x_k, &f_k), &mut f, &mut e);
-            }
-            // the first matrix in full at x_k; later ones only where the iterate moved
-            let partial = (it > 0).then(|| {
-                for (tk, yk) in tol.iter_mut().zip(&y) {
-                    *tk = PARTIAL_REFRESH * (s.atol + s.rtol * yk.abs());
-                }
-                (x_k.as_slice(), tol.as_slice())
-            });
-            if it > 0 {
-                jac.copy_from_slice(base);
-            }
-            if !self.refresh_at(inner, &mut t, &y, partial, jac, m) {
-                return None;
-            }
-            if it == 0 {
-                base.copy_from_slice(jac);
-            }
-            self.lu.borrow().solve(&mut e);
+            let start = (x_k.as_slice(), f_k.as_slice());
+            self.inner_iteration(inner, &mut t, it, &y, g_k, start, &mut e, &mut work)?;
             for (y, e) in y.iter_mut().zip(&e) {
                 *y -= e;
             }
@@ -226,6 +250,52 @@ impl NewtonLu<'_> {
             }
         }
         None
+    }
+
+    /// One full-Newton update from `y` into `e`: the residual, the matrix at `y` (in full at
+    /// `it = 0`, else brought from `x_k`'s where the iterate moved), the solve.
+    #[allow(clippy::too_many_arguments)]
+    fn inner_iteration(
+        &self,
+        inner: &Inner<'_>,
+        t: &mut Trace,
+        it: usize,
+        y: &[f64],
+        g_k: &[f64],
+        (x_k, f_k): (&[f64], &[f64]),
+        e: &mut [f64],
+        [f, b, tol]: &mut [Vec<f64>; 3],
+    ) -> Option<()> {
+        let s = &inner.settings;
+        let mut scratch = self.scratch.borrow_mut();
+        let [jac, base, m] = &mut *scratch;
+        {
+            if it == 0 {
+                e.copy_from_slice(g_k);
+            } else {
+                self.residual(inner, t, y, g_k, (x_k, f_k), f, e);
+            }
+            // the first matrix in full at x_k; later ones only where the iterate moved
+            let partial = (it > 0).then(|| {
+                for (tk, yk) in tol.iter_mut().zip(y) {
+                    *tk = PARTIAL_REFRESH * (s.atol + s.rtol * yk.abs());
+                }
+                (x_k, tol.as_slice())
+            });
+            if it > 0 {
+                jac.copy_from_slice(base);
+            }
+            if !self.refresh_at(inner, t, y, partial, jac, m) {
+                return None;
+            }
+            if it == 0 {
+                base.copy_from_slice(jac);
+            }
+            b.copy_from_slice(e);
+            self.lu.borrow().solve(e);
+            self.keep_invariants(b, e, y);
+        }
+        Some(())
     }
 }
 
@@ -277,23 +347,34 @@ impl LinearSolver<FaerSparseMat<f64>> for NewtonLu<'_> {
     }
 
     fn solve_in_place(&self, x: &mut FaerVec<f64>) -> Result<(), LaError> {
-        let Some(inner) = &self.inner else {
-            return self.lu.borrow().solve_in_place(x);
-        };
         let mut g_k = self.rhs.borrow_mut();
         g_k.clear();
         g_k.extend_from_slice(x.inner().col_as_slice(0));
         self.lu.borrow().solve_in_place(x)?;
+        let Some(inner) = &self.inner else {
+            return Ok(());
+        };
+        self.keep_invariants(
+            &g_k,
+            x.inner_mut().col_as_slice_mut(0),
+            &inner.trace.borrow().x,
+        );
+        let Some(threshold) = inner.settings.threshold else {
+            return Ok(());
+        };
         let big = {
             let t = inner.trace.borrow();
             t.x.len() == g_k.len()
                 && self.c.get().is_finite()
-                && weighted_norm(x.inner().col_as_slice(0), &t.x, &inner.settings)
-                    > inner.settings.threshold
+                && weighted_norm(x.inner().col_as_slice(0), &t.x, &inner.settings) > threshold
         };
         if big {
             match self.inner_solve(inner, &g_k) {
-                Some(d) => x.inner_mut().col_as_slice_mut(0).copy_from_slice(&d),
+                Some(mut d) => {
+                    // each inner solve keeps them, so the total correction does exactly too
+                    self.keep_invariants(&g_k, &mut d, &inner.trace.borrow().x);
+                    x.inner_mut().col_as_slice_mut(0).copy_from_slice(&d)
+                }
                 None => {
                     // back to the step's own matrix; the plain update stands
                     inner.trace.borrow_mut().extra_lus += 1;
