@@ -1,15 +1,17 @@
 //! Per-call costs of the pieces of a BDF step on the figure-2 model at a mid-run state:
-//! right-hand side, Jacobian fill, banded LU factorisation of I − γJ, and its solve.
+//! right-hand side, Jacobian fill, banded LU factorisation of I − γJ, and its solve — of the
+//! system the default scene integrates (on the moving mesh: 3 unknowns per cell).
 //! `cargo bench --bench kernels`.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
-use levee::run::{solve_in_memory, Setup};
+use levee::run::{integrator, Setup};
 use levee::scene::{Scene, DEFAULT_SCENE_TOML};
 use levee_solvers::bdf::BandedLu;
-use levee_solvers::OdeSystem;
+use levee_solvers::{Problem, Recorder};
 use std::hint::black_box;
 
-/// The model on N cells and its state at t = 1 (levees formed, liquid spreading).
+/// The model on N cells and its own state (not the output grid's) at t = 1 (levees formed,
+/// liquid spreading).
 fn state(cells: usize) -> (Setup, Vec<f64>) {
     let o: Vec<String> = vec![
         format!("domain.cells={cells}"),
@@ -19,7 +21,19 @@ fn state(cells: usize) -> (Setup, Vec<f64>) {
         "solver.rtol=1e-4".into(),
     ];
     let scene = Scene::from_toml_str(DEFAULT_SCENE_TOML, &o).expect("scene");
-    let (setup, out, _) = solve_in_memory(&scene).expect("solve");
+    let setup = Setup::new(&scene).expect("setup");
+    let y0 = setup.y0();
+    let out = integrator(&scene, setup.min_dx()).integrate(
+        &Problem {
+            system: setup.system(),
+            y0: &y0,
+            t0: 0.0,
+            t_end: scene.t_end,
+            output_times: &[],
+        },
+        &mut Recorder::default(),
+    );
+    assert!(out.status.is_completed(), "{}", out.status);
     (setup, out.y)
 }
 
@@ -28,7 +42,7 @@ fn kernels(c: &mut Criterion) {
     g.sample_size(20);
     for cells in [1000usize, 2500, 10000] {
         let (setup, y) = state(cells);
-        let m = &setup.model;
+        let m = setup.system();
         let n = m.len();
         let p = m.jacobian_pattern();
         let mut f = vec![0.0; n];
