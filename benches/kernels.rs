@@ -4,10 +4,10 @@
 //! `cargo bench --bench kernels`.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
-use levee::run::{integrator, Setup};
+use levee::run::Setup;
 use levee::scene::{Scene, DEFAULT_SCENE_TOML};
 use levee_solvers::bdf::BandedLu;
-use levee_solvers::{Problem, Recorder};
+use levee_solvers::Recorder;
 use std::hint::black_box;
 
 /// The model on N cells and its own state (not the output grid's) at t = 1 (levees formed,
@@ -22,17 +22,7 @@ fn state(cells: usize) -> (Setup, Vec<f64>) {
     ];
     let scene = Scene::from_toml_str(DEFAULT_SCENE_TOML, &o).expect("scene");
     let setup = Setup::new(&scene).expect("setup");
-    let y0 = setup.y0();
-    let out = integrator(&scene, setup.min_dx()).integrate(
-        &Problem {
-            system: setup.system(),
-            y0: &y0,
-            t0: 0.0,
-            t_end: scene.t_end,
-            output_times: &[],
-        },
-        &mut Recorder::default(),
-    );
+    let out = setup.integrate(&scene, &[], &mut Recorder::default());
     assert!(out.status.is_completed(), "{}", out.status);
     (setup, out.y)
 }

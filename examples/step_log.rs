@@ -2,7 +2,7 @@
 //! `cargo run --release --example step_log -- SCENE.toml [--set k=v]...`
 use levee::run::Setup;
 use levee::scene::Scene;
-use levee_solvers::{Observer, Problem, Statistics};
+use levee_solvers::{Observer, Statistics};
 use std::ops::ControlFlow;
 
 struct Log(Vec<(f64, f64, u64)>, Vec<(f64, Vec<f64>)>, f64);
@@ -43,19 +43,8 @@ fn main() {
         None => Scene::from_toml_str("", &sets).unwrap(),
     };
     let setup = Setup::new(&scene).unwrap();
-    let y0 = setup.y0();
-    let integ = levee::run::integrator(&scene, setup.min_dx());
     let mut log = Log(Vec::new(), Vec::new(), 1e-6);
-    let out = integ.integrate(
-        &Problem {
-            system: setup.system(),
-            y0: &y0,
-            t0: 0.0,
-            t_end: scene.t_end,
-            output_times: &[],
-        },
-        &mut log,
-    );
+    let out = setup.integrate(&scene, &[], &mut log);
     println!(
         "{} steps, {:.2} s, status {}",
         out.stats.steps, out.stats.wall_seconds, out.status

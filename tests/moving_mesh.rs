@@ -134,7 +134,7 @@ fn moving_mesh_is_no_less_accurate_than_the_uniform_grid_on_huppert() {
 #[test]
 fn moving_mesh_jacobian_at_states_of_a_run() {
     use levee::model::GenericRhs;
-    use levee::run::{integrator, Setup};
+    use levee::run::Setup;
     use levee::validation::double_double::DoubleDouble as Dd;
     use levee::validation::jacobian::jacobian_dd_error;
     for mirror in [true, false] {
@@ -152,16 +152,7 @@ fn moving_mesh_jacobian_at_states_of_a_run() {
         let setup = Setup::new(&scene).unwrap();
         let y0 = setup.y0();
         let mut rec = Recorder::default();
-        let out = integrator(&scene, setup.min_dx()).integrate(
-            &Problem {
-                system: setup.system(),
-                y0: &y0,
-                t0: 0.0,
-                t_end: scene.t_end,
-                output_times: &scene.output_times(),
-            },
-            &mut rec,
-        );
+        let out = setup.integrate(&scene, &scene.output_times(), &mut rec);
         assert!(out.status.is_completed(), "{}", out.status);
         let m = setup.moving.as_ref().unwrap();
         let every = (rec.states.len() / 4).max(1);

@@ -5,10 +5,10 @@
 //! Each run is a child process (`levee bench-one`), so its peak resident memory (`VmHWM`) is
 //! its own.
 
-use crate::run::{integrator, Setup};
+use crate::run::Setup;
 use crate::scene::Scene;
 use crate::validation::plots::{render, Plot};
-use levee_solvers::{NullObserver, Problem, Statistics};
+use levee_solvers::{NullObserver, Statistics};
 use std::path::Path;
 use std::process::Command;
 
@@ -99,21 +99,10 @@ pub fn peak_memory_mb() -> f64 {
 /// Run one scene in this process (no output file) and return its row.
 pub fn bench_one(scene: &Scene) -> Result<BenchRow, String> {
     let setup = Setup::new(scene).map_err(|e| e.to_string())?;
-    let y0 = setup.y0();
-    let integ = integrator(scene, setup.min_dx());
-    let out = integ.integrate(
-        &Problem {
-            system: setup.system(),
-            y0: &y0,
-            t0: 0.0,
-            t_end: scene.t_end,
-            output_times: &[],
-        },
-        &mut NullObserver,
-    );
+    let out = setup.integrate(scene, &[], &mut NullObserver);
     Ok(BenchRow {
         cells: scene.cells(),
-        unknowns: y0.len(),
+        unknowns: setup.system().len(),
         wall: out.stats.wall_seconds,
         stats: out.stats,
         peak_mb: peak_memory_mb(),

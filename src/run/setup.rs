@@ -11,7 +11,7 @@ use crate::model::physics::rheology::YieldFunction;
 use crate::model::{MovingMeshModel, TwoLayerModel};
 use crate::output::OutputError;
 use crate::scene::{MeshKind, Method, NewtonKind, Scene};
-use levee_solvers::{Bdf, BdfSettings, Integrator, Observer, Rk4, Statistics};
+use levee_solvers::{Bdf, BdfSettings, Integrator, Observer, Outcome, Problem, Rk4, Statistics};
 use std::ops::ControlFlow;
 
 /// A run that could not start or could not write its file.
@@ -331,6 +331,30 @@ impl<O: Observer + ?Sized> Observer for Expand<'_, O> {
     }
     fn step(&mut self, t: f64, h: f64, y: &[f64], stats: &Statistics) -> ControlFlow<()> {
         self.inner.step(t, h, y, stats)
+    }
+}
+
+impl Setup {
+    /// Advance the system this setup integrates from its initial state to `scene.t_end` with
+    /// the integrator the scene asks for, reporting to `observer` the system's own states (on
+    /// the moving mesh: contents and nodes, not the output grid's layers) at `output_times`.
+    pub fn integrate(
+        &self,
+        scene: &Scene,
+        output_times: &[f64],
+        observer: &mut dyn Observer,
+    ) -> Outcome {
+        let y0 = self.y0();
+        integrator(scene, self.min_dx()).integrate(
+            &Problem {
+                system: self.system(),
+                y0: &y0,
+                t0: 0.0,
+                t_end: scene.t_end,
+                output_times,
+            },
+            observer,
+        )
     }
 }
 

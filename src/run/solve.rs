@@ -2,7 +2,7 @@
 //! checkpoint, and the summary the CLI prints.
 
 use super::checkpoint::{self, ResumePoint};
-use super::setup::{integrator, integrator_with_h0, Expand, RunError, Setup};
+use super::setup::{integrator_with_h0, Expand, RunError, Setup};
 use crate::analysis::diagnostics::{edge_warning, Diagnostics, DIAGNOSTICS};
 use crate::model::TwoLayerModel;
 use crate::output::{DiagnosticSpec, OutputError, RunFileSpec, RunWriter};
@@ -374,23 +374,12 @@ pub fn solve_in_memory(
     scene: &Scene,
 ) -> Result<(Setup, Outcome, levee_solvers::Recorder), RunError> {
     let setup = Setup::new(scene)?;
-    let y0 = setup.y0();
-    let times = scene.output_times();
-    let integ = integrator(scene, setup.min_dx());
     let mut rec = levee_solvers::Recorder::default();
-    let mut outcome = integ.integrate(
-        &Problem {
-            system: setup.system(),
-            y0: &y0,
-            t0: 0.0,
-            t_end: scene.t_end,
-            output_times: &times,
-        },
-        &mut Expand {
-            setup: &setup,
-            inner: &mut rec,
-        },
-    );
+    let mut expand = Expand {
+        setup: &setup,
+        inner: &mut rec,
+    };
+    let mut outcome = setup.integrate(scene, &scene.output_times(), &mut expand);
     outcome.y = setup.expand(&outcome.y);
     Ok((setup, outcome, rec))
 }

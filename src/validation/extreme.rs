@@ -9,9 +9,9 @@
 //!
 //! `levee extreme --out DIR` runs the suite and writes `DIR/EXTREME.md`.
 
-use crate::run::{integrator, Setup};
+use crate::run::Setup;
 use crate::scene::Scene;
-use levee_solvers::{Observer, Problem, Statistics, Status};
+use levee_solvers::{Observer, Statistics, Status};
 use std::collections::VecDeque;
 use std::fmt::Write as _;
 use std::ops::ControlFlow;
@@ -220,7 +220,6 @@ pub fn run_case(name: &str, scene: &Scene, wall_limit_s: f64) -> Result<CaseResu
     let setup = Setup::new(scene).map_err(|e| format!("{name}: {e}"))?;
     let y0 = setup.y0();
     let times = scene.output_times();
-    let integ = integrator(scene, setup.min_dx());
     let mut watch = Watch {
         setup: &setup,
         min_h_u: f64::INFINITY,
@@ -232,16 +231,7 @@ pub fn run_case(name: &str, scene: &Scene, wall_limit_s: f64) -> Result<CaseResu
     };
     watch.see(&y0);
     let clock = Instant::now();
-    let outcome = integ.integrate(
-        &Problem {
-            system: setup.system(),
-            y0: &y0,
-            t0: 0.0,
-            t_end: scene.t_end,
-            output_times: &times,
-        },
-        &mut watch,
-    );
+    let outcome = setup.integrate(scene, &times, &mut watch);
     let wall_seconds = clock.elapsed().as_secs_f64();
     let (u0, l0) = setup.volumes(&y0);
     let (u1, l1) = setup.volumes(&outcome.y);

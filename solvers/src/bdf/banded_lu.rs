@@ -302,25 +302,26 @@ impl BandedLu {
         } else {
             0
         };
-        if first < n || self.factored.is_empty() {
-            let ld = self.ldab();
-            self.ab[first * ld..].iter_mut().for_each(|v| *v = 0.0);
-            for j in first..n {
-                for k in col_ptr[j]..col_ptr[j + 1] {
-                    let at = self.idx(rows[k], j);
-                    self.ab[at] = vals[k];
-                }
-            }
-            self.replay_onto(first);
-            let result = self.factor_from(first);
-            self.factored.clear();
-            if result.is_ok() {
-                self.factored.extend_from_slice(vals);
-            }
-            self.failure = result
-                .err()
-                .map(|e| format!("banded LU failed (singular Newton matrix?): {e}"));
+        if first == n {
+            return; // the matrix factorised last
         }
+        let ld = self.ldab();
+        self.ab[first * ld..].iter_mut().for_each(|v| *v = 0.0);
+        for j in first..n {
+            for k in col_ptr[j]..col_ptr[j + 1] {
+                let at = self.idx(rows[k], j);
+                self.ab[at] = vals[k];
+            }
+        }
+        self.replay_onto(first);
+        let result = self.factor_from(first);
+        self.factored.clear();
+        if result.is_ok() {
+            self.factored.extend_from_slice(vals);
+        }
+        self.failure = result
+            .err()
+            .map(|e| format!("banded LU failed (singular Newton matrix?): {e}"));
     }
 
     /// Whether the matrix's pattern is `(col_ptr, row_idx)`.

@@ -226,18 +226,42 @@ impl NewtonLu<'_> {
         // start converged to spurious points (h < 0, where the mobility vanishes) and the
         // error test then rejected the step (N = 2500: 37 183 steps against 18 601)
         let mut y = x_k.clone();
-        let mut e = vec![0.0; n];
-        let mut work = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
+        let (mut f, mut e, mut b) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
         let nnz = t.j_lin.len();
-        for v in self.scratch.borrow_mut().iter_mut() {
+        let mut scratch = self.scratch.borrow_mut();
+        let [jac, base, m] = &mut *scratch;
+        for v in [&mut *jac, &mut *base, &mut *m] {
             v.resize(nnz, 0.0);
         }
+        let mut tol = vec![0.0; n];
         for it in 0..s.max_iterations {
             if y.iter().any(|v| !v.is_finite()) {
                 return None;
             }
-            let start = (x_k.as_slice(), f_k.as_slice());
-            self.inner_iteration(inner, &mut t, it, &y, g_k, start, &mut e, &mut work)?;
+            if it == 0 {
+                e.copy_from_slice(g_k);
+            } else {
+                self.residual(inner, &mut t, &y, g_k, (&x_k, &f_k), &mut f, &mut e);
+            }
+            // the first matrix in full at x_k; later ones only where the iterate moved
+            let partial = (it > 0).then(|| {
+                for (tk, yk) in tol.iter_mut().zip(&y) {
+                    *tk = PARTIAL_REFRESH * (s.atol + s.rtol * yk.abs());
+                }
+                (x_k.as_slice(), tol.as_slice())
+            });
+            if it > 0 {
+                jac.copy_from_slice(base);
+            }
+            if !self.refresh_at(inner, &mut t, &y, partial, jac, m) {
+                return None;
+            }
+            if it == 0 {
+                base.copy_from_slice(jac);
+            }
+            b.copy_from_slice(&e);
+            self.lu.borrow().solve(&mut e);
+            self.keep_invariants(&b, &mut e, &y);
             for (y, e) in y.iter_mut().zip(&e) {
                 *y -= e;
             }
@@ -250,52 +274,6 @@ impl NewtonLu<'_> {
             }
         }
         None
-    }
-
-    /// One full-Newton update from `y` into `e`: the residual, the matrix at `y` (in full at
-    /// `it = 0`, else brought from `x_k`'s where the iterate moved), the solve.
-    #[allow(clippy::too_many_arguments)]
-    fn inner_iteration(
-        &self,
-        inner: &Inner<'_>,
-        t: &mut Trace,
-        it: usize,
-        y: &[f64],
-        g_k: &[f64],
-        (x_k, f_k): (&[f64], &[f64]),
-        e: &mut [f64],
-        [f, b, tol]: &mut [Vec<f64>; 3],
-    ) -> Option<()> {
-        let s = &inner.settings;
-        let mut scratch = self.scratch.borrow_mut();
-        let [jac, base, m] = &mut *scratch;
-        {
-            if it == 0 {
-                e.copy_from_slice(g_k);
-            } else {
-                self.residual(inner, t, y, g_k, (x_k, f_k), f, e);
-            }
-            // the first matrix in full at x_k; later ones only where the iterate moved
-            let partial = (it > 0).then(|| {
-                for (tk, yk) in tol.iter_mut().zip(y) {
-                    *tk = PARTIAL_REFRESH * (s.atol + s.rtol * yk.abs());
-                }
-                (x_k, tol.as_slice())
-            });
-            if it > 0 {
-                jac.copy_from_slice(base);
-            }
-            if !self.refresh_at(inner, t, y, partial, jac, m) {
-                return None;
-            }
-            if it == 0 {
-                base.copy_from_slice(jac);
-            }
-            b.copy_from_slice(e);
-            self.lu.borrow().solve(e);
-            self.keep_invariants(b, e, y);
-        }
-        Some(())
     }
 }
 
