@@ -260,8 +260,8 @@ fn a_front_at_the_wall_guard_is_reported() {
         &[
             "domain.mesh=\"moving\"",
             "domain.mirror=true",
-            "domain.half_width=2",
-            "domain.dx=0.02",
+            "domain.half_width=1.5",
+            "domain.dx=0.01",
             "physics.mu_s=5",
             "t_end=20",
             "output.times=[1.0]",
@@ -277,13 +277,13 @@ fn a_front_at_the_wall_guard_is_reported() {
     let _ = std::fs::remove_file(&path);
 }
 
-/// The guard shrinks where the default (5 % of the domain) would put a front inside it: a wide
+/// The guard shrinks where the default (1 % of the domain) would put a front inside it: a wide
 /// mirrored domain and a deposit near a wall both get a moving mesh.
 #[test]
 fn wide_domains_and_deposits_near_a_wall_get_a_moving_mesh() {
     for set in [
-        vec!["domain.half_width=40", "domain.cells=1000"],
-        vec!["deposit.centre=8.5", "domain.dx=0.02"],
+        vec!["domain.half_width=200", "domain.cells=4000"],
+        vec!["deposit.centre=8.9", "domain.dx=0.02"],
     ] {
         let mut set: Vec<String> = set.iter().map(|s| s.to_string()).collect();
         set.push("domain.mesh=\"moving\"".into());

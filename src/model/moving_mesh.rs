@@ -323,11 +323,16 @@ impl GenericRhs for MovingMeshModel {
     }
 }
 
-/// Smoothly brings a knot to rest as it nears `lo` (moving down) or `hi` (moving up): 1 far
-/// from them, 0 within the last tenth of the guard band.
+/// A knot slows to rest over this fraction of its zone `[lo, hi]` before reaching `lo` or
+/// `hi`: narrow, since a slowed knot lets the liquid cross cells (see `GUARD_FRACTION` in
+/// `run::setup` for the measurements).
+const SLOWING_BAND: f64 = 0.02;
+
+/// Smoothly brings a knot to rest as it nears `lo` (moving down) or `hi` (moving up): 1 until
+/// it is within the slowing band of them, 0 at `lo` or `hi`.
 #[inline]
 fn guard_factor<R: Real>(x: R, lo: f64, hi: f64, direction: f64) -> R {
-    let band = 0.1 * (hi - lo).abs().max(1e-300);
+    let band = SLOWING_BAND * (hi - lo).abs().max(1e-300);
     let gap = if direction >= 0.0 {
         R::cst(hi) - x
     } else {

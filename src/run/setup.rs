@@ -242,8 +242,12 @@ impl Setup {
 }
 
 /// A knot stops this fraction of the solved domain's width from a wall (less where a front
-/// starts closer to a wall than that).
-const GUARD_FRACTION: f64 = 0.05;
+/// starts closer to a wall than that). Once a knot slows, the liquid crosses the film cells
+/// ahead of it one by one, ~20 steps each, as on a fixed grid: the rigid bed of figure 2
+/// (μ_s = 5, t = 1e5, front at x = 9.3) with 0.05 (and a slowing band of a tenth of the
+/// zone, [`crate::model::moving_mesh`]) took 1 661 / 3 763 steps at N = 500 / 2000, 650 /
+/// 1 736 of them in its last decade; with 0.01 (and a fiftieth) 1 167 / 2 443, 156 / 416.
+const GUARD_FRACTION: f64 = 0.01;
 
 /// The moving-mesh model of a scene on `[0, X]` (mirrored) or `[−X, X]`, its knots at the
 /// deposit's edges, and its initial state.
