@@ -277,7 +277,7 @@ fn a_front_at_the_wall_guard_is_reported() {
     let _ = std::fs::remove_file(&path);
 }
 
-/// The guard shrinks where the default (1 % of the domain) would put a front inside it: a wide
+/// The guard shrinks where the default (2 % of the domain) would put a front inside it: a wide
 /// mirrored domain and a deposit near a wall both get a moving mesh.
 #[test]
 fn wide_domains_and_deposits_near_a_wall_get_a_moving_mesh() {

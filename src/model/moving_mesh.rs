@@ -326,7 +326,7 @@ impl GenericRhs for MovingMeshModel {
 /// A knot slows to rest over this fraction of its zone `[lo, hi]` before reaching `lo` or
 /// `hi`: narrow, since a slowed knot lets the liquid cross cells (see `GUARD_FRACTION` in
 /// `run::setup` for the measurements).
-const SLOWING_BAND: f64 = 0.02;
+const SLOWING_BAND: f64 = 0.05;
 
 /// Smoothly brings a knot to rest as it nears `lo` (moving down) or `hi` (moving up): 1 until
 /// it is within the slowing band of them, 0 at `lo` or `hi`.
