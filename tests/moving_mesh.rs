@@ -133,9 +133,7 @@ fn moving_mesh_is_no_less_accurate_than_the_uniform_grid_on_huppert() {
 /// knot are all active.
 #[test]
 fn moving_mesh_jacobian_at_states_of_a_run() {
-    use levee::model::GenericRhs;
     use levee::run::Setup;
-    use levee::validation::double_double::DoubleDouble as Dd;
     use levee::validation::jacobian::jacobian_dd_error;
     for mirror in [true, false] {
         let set: Vec<String> = [
@@ -164,31 +162,35 @@ fn moving_mesh_jacobian_at_states_of_a_run() {
                 .iter()
                 .map(|v| v * (1.0 + 1e-9 * rng.random_range(-1.0..1.0)))
                 .collect();
-            // The analytic entries are exact up to the f64 evaluation of the node velocities:
-            // near its equidistributed position a node's velocity is the small difference of
-            // two weighted widths, and the ALE entries are that velocity times dw/dq. So the
-            // bound is the f64 round-off of the velocities (against double-double), measured
-            // here, or 1e-9, whichever is larger.
-            let round_off = {
-                let n = y.len();
-                let mut f = vec![0.0; n];
-                m.rhs_inplace(&y, &mut f);
-                let yd: Vec<Dd> = y.iter().map(|&v| Dd::from(v)).collect();
-                let mut fd = yd.clone();
-                m.rhs_generic(&yd, &mut fd);
-                (0..n / 3)
-                    .map(|c| 3 * c + 2)
-                    .map(|r| (f[r] - fd[r].to_f64()).abs() / f[r].abs().max(1e-300))
-                    .fold(0.0f64, f64::max)
-            };
             let e = jacobian_dd_error(m, &y);
-            let bound = 1e-9f64.max(2.0 * round_off);
+            let bound = jacobian_bound(m, &y);
             assert!(
                 e <= bound,
                 "mirror {mirror}, state {k}: double-double error {e:e} > {bound:e}"
             );
         }
     }
+}
+
+/// The bound of the double-double Jacobian check at `y`. The analytic entries are exact up to
+/// the f64 evaluation of the node velocities: near its equidistributed position a node's
+/// velocity is the small difference of two weighted widths, and the ALE entries are that
+/// velocity times dw/dq. So the bound is the f64 round-off of the velocities (against
+/// double-double), measured here, or 1e-9, whichever is larger.
+fn jacobian_bound(m: &MovingMeshModel, y: &[f64]) -> f64 {
+    use levee::model::GenericRhs;
+    use levee::validation::double_double::DoubleDouble as Dd;
+    let n = y.len();
+    let mut f = vec![0.0; n];
+    m.rhs_inplace(y, &mut f);
+    let yd: Vec<Dd> = y.iter().map(|&v| Dd::from(v)).collect();
+    let mut fd = yd.clone();
+    m.rhs_generic(&yd, &mut fd);
+    let round_off = (0..n / 3)
+        .map(|c| 3 * c + 2)
+        .map(|r| (f[r] - fd[r].to_f64()).abs() / f[r].abs().max(1e-300))
+        .fold(0.0f64, f64::max);
+    1e-9f64.max(2.0 * round_off)
 }
 
 /// A very runny liquid (α = 1e3) to t = 1e5: late steps of size ~1e3 make the Newton matrix's
@@ -290,6 +292,81 @@ fn wide_domains_and_deposits_near_a_wall_get_a_moving_mesh() {
         let scene = levee::scene::Scene::from_toml_str("", &set).unwrap();
         let setup = levee::run::Setup::new(&scene).unwrap_or_else(|e| panic!("{set:?}: {e}"));
         assert!(setup.moving.is_some(), "{set:?}");
+    }
+}
+
+/// A front faster than the film zone's relaxation (a heavy deposit, few film cells) must not
+/// overrun the node ahead of it: the knot slows while the cell ahead is squeezed, so every
+/// cell keeps a width. Without that, this knot passed its neighbour at t = 0.0295 and the run
+/// stopped (step size too small). The Jacobian is checked where the slowing acts.
+#[test]
+fn a_fast_front_does_not_tangle_the_mesh() {
+    use levee::run::Setup;
+    use levee::validation::jacobian::jacobian_dd_error;
+    use levee_solvers::{Observer, Statistics};
+    use std::ops::ControlFlow;
+
+    /// The smallest width, over the accepted steps, of the cell ahead of the knot relative to
+    /// its initial width, and the states where it is below half.
+    struct Squeeze<'a> {
+        model: &'a MovingMeshModel,
+        knot: usize,
+        least: f64,
+        squeezed: Vec<Vec<f64>>,
+    }
+    impl Observer for Squeeze<'_> {
+        fn output(&mut self, _t: f64, _y: &[f64]) -> Result<(), String> {
+            Ok(())
+        }
+        fn step(&mut self, _t: f64, _h: f64, y: &[f64], _s: &Statistics) -> ControlFlow<()> {
+            let (x, x0, k) = (self.model.nodes(y), self.model.initial_nodes(), self.knot);
+            let ratio = (x[k + 1] - x[k]) / (x0[k + 1] - x0[k]);
+            self.least = self.least.min(ratio);
+            if ratio < 0.5 && self.squeezed.len() < 3 {
+                self.squeezed.push(y.to_vec());
+            }
+            ControlFlow::Continue(())
+        }
+    }
+
+    let set: Vec<String> = [
+        "deposit.height=4",
+        "deposit.half_width=2",
+        "domain.dx=0.02",
+        "domain.mesh=\"moving\"",
+        "domain.mirror=true",
+        "domain.mesh_liquid_fraction=0.7",
+        "t_end=0.05",
+        "output.times=[0.05]",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    let scene = levee::scene::Scene::from_toml_str("", &set).unwrap();
+    let setup = Setup::new(&scene).unwrap();
+    let m = setup.moving.as_ref().unwrap();
+    let mut obs = Squeeze {
+        model: m,
+        knot: m.knots()[0],
+        least: f64::INFINITY,
+        squeezed: Vec::new(),
+    };
+    let out = setup.integrate(&scene, &scene.output_times(), &mut obs);
+    assert!(out.status.is_completed(), "{}", out.status);
+    // squeezed below half (the slowing acted), never below a fifth (it held)
+    assert!(obs.least < 0.5 && obs.least > 0.2, "{}", obs.least);
+    for (k, y) in obs.squeezed.iter().enumerate() {
+        // break exact ties (flat film: minmod switching points), as above
+        let mut rng = rand::rngs::StdRng::seed_from_u64(k as u64);
+        let y: Vec<f64> = y
+            .iter()
+            .map(|v| v * (1.0 + 1e-9 * rng.random_range(-1.0..1.0)))
+            .collect();
+        let (e, bound) = (jacobian_dd_error(m, &y), jacobian_bound(m, &y));
+        assert!(
+            e <= bound,
+            "state {k}: double-double error {e:e} > {bound:e}"
+        );
     }
 }
 

@@ -271,7 +271,8 @@ impl MovingMeshModel {
             NodeKind::Knot { lo, hi } => {
                 let carried = if qu.re() >= 0.0 { st.up } else { st.um };
                 let speed = qu * carried.recip();
-                speed * guard_factor(xs[2], lo, hi, speed.re())
+                let d = speed.re();
+                speed * guard_factor(xs[2], lo, hi, d) * self.room_factor(i, &xs, lo, hi, d)
             }
             NodeKind::Relax { rate } => {
                 let (wl, wr) = (self.weight[i - 1], self.weight[i]);
@@ -323,6 +324,47 @@ impl GenericRhs for MovingMeshModel {
     }
 }
 
+/// A knot slows to rest when the cell it moves into is squeezed to below this fraction of its
+/// width in an evenly squeezed zone, and stops at half of it (see [`MovingMeshModel::room_factor`]).
+const ROOM_FRACTION: f64 = 0.5;
+
+impl MovingMeshModel {
+    /// Keeps knot `i` from overrunning the node ahead of it (the cell between them must not
+    /// close): 1 while that cell is at least [`ROOM_FRACTION`] of the width it would have if
+    /// the zone ahead, up to `hi` (or down to `lo`), had been squeezed evenly since the start,
+    /// 0 at half that. A front faster than the film zone's relaxation — a heavy deposit's —
+    /// otherwise tangled the mesh: with 70 % of the cells between the fronts, the knot of
+    /// the heavy-deposit extreme case passed its neighbour at t = 0.0295 and the run stopped.
+    #[inline]
+    fn room_factor<R: Real>(&self, i: usize, xs: &[R; 5], lo: f64, hi: f64, direction: f64) -> R {
+        let x0 = &self.nodes0;
+        let (gap, even) = if direction >= 0.0 {
+            let scale = (x0[i + 1] - x0[i]) / (hi - x0[i]);
+            (xs[3] - xs[2], (R::cst(hi) - xs[2]).scale(scale))
+        } else {
+            let scale = (x0[i] - x0[i - 1]) / (x0[i] - lo);
+            (xs[2] - xs[1], (xs[2] - R::cst(lo)).scale(scale))
+        };
+        if !(even.re() > 0.0) {
+            return R::cst(1.0);
+        }
+        let floor = ROOM_FRACTION * 0.5;
+        smoothstep((gap * even.recip() - R::cst(floor)).scale(1.0 / floor))
+    }
+}
+
+/// `3s² − 2s³` on `[0, 1]` (C¹), 0 below, 1 above.
+#[inline]
+fn smoothstep<R: Real>(s: R) -> R {
+    if s.re() >= 1.0 {
+        R::cst(1.0)
+    } else if s.re() <= 0.0 {
+        R::cst(0.0)
+    } else {
+        s * s * (R::cst(3.0) - s.scale(2.0))
+    }
+}
+
 /// A knot slows to rest over this fraction of its zone `[lo, hi]` before reaching `lo` or
 /// `hi`: narrow, since a slowed knot lets the liquid cross cells (see `GUARD_FRACTION` in
 /// `run::setup` for the measurements).
@@ -338,15 +380,7 @@ fn guard_factor<R: Real>(x: R, lo: f64, hi: f64, direction: f64) -> R {
     } else {
         x - R::cst(lo)
     };
-    let s = gap.scale(1.0 / band);
-    if s.re() >= 1.0 {
-        R::cst(1.0)
-    } else if s.re() <= 0.0 {
-        R::cst(0.0)
-    } else {
-        // C¹ smoothstep 3s² − 2s³
-        s * s * (R::cst(3.0) - s.scale(2.0))
-    }
+    smoothstep(gap.scale(1.0 / band))
 }
 
 impl OdeSystem for MovingMeshModel {
