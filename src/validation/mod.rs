@@ -177,7 +177,9 @@ pub fn converge_command(
     let provenance = saved::provenance_table(&kept, "study");
     let preamble = format!(
         "Report written by `{command_line}` at commit {commit}; each study ran as listed below. \
-         Tables are also CSV files; plots are log10(error) against log10(wall seconds).\n\n\
+         Tables are also CSV files; plots are log10(error) against log10(wall seconds). The \
+         moving mesh against the uniform grid, error against wall time for both at each cell \
+         count, is `levee converge --mesh-study` (validation/converge/MESH_STUDY.md).\n\n\
          {provenance}"
     );
     let results: Vec<report::CaseResult> = kept
