@@ -239,7 +239,7 @@ pub const KEYS: &[Key] = &[
         |s| s.domain.cells.map_or(Value::Unset, Value::Int)),
     key!("domain", "dx", Some("0.01"), "", Range::Positive,
         " giving 2 * domain.half_width / dx cells in [8, 10000000] (domain.half_width / dx when axisymmetric)",
-        "Grid spacing: 0.01 (N = 2000) is, of the grids tried (N = 1250, 2000, 2500), the coarsest on which the default moving mesh is at least as accurate as the paper's uniform 0.004 on every measure of validation/converge/MESH_STUDY.md (profiles at t = 16, 1e3, 1e5; trapped fraction); the paper's own grid is data/scenes/figure2-paper.toml.",
+        "Grid spacing: 0.01 (N = 2000) is, of the grids tried (N = 1250, 1600, 1750, 2000, 2500), the coarsest on which the default moving mesh is at least as accurate as the paper's uniform 0.004 on every measure of validation/converge/MESH_STUDY.md (profiles at t = 16, 1e3, 1e5; trapped fraction); the paper's own grid is data/scenes/figure2-paper.toml.",
         |s| s.domain.dx.map_or(Value::Unset, Value::Num)),
     key!("domain", "symmetric", Some("true"), Range::Bool,
         "Grid symmetric about x = 0 while avoiding it (needs an even N).", |_| Value::Other),

@@ -10,6 +10,7 @@
 use super::common::{l1_distance, restrict};
 use super::plots::Plot;
 use super::report::{Table, Val};
+use crate::model::moving_mesh::remap;
 use crate::model::TwoLayerModel;
 use crate::output::RunFile;
 use crate::run::solve_in_memory;
@@ -19,6 +20,8 @@ use std::path::Path;
 /// The reference: profiles at the comparison times and the final diagnostics.
 pub struct Reference {
     pub cells: usize,
+    /// Cell edges of the reference grid.
+    pub nodes: Vec<f64>,
     pub times: Vec<f64>,
     /// Interleaved `(h_u, h_l)` on the reference grid at each comparison time.
     pub states: Vec<Vec<f64>>,
@@ -47,12 +50,32 @@ impl Reference {
             .iter()
             .map(|(n, v)| (n.clone(), v[last_index]))
             .collect();
+        let dx = run.x.get(1).map_or(f64::NAN, |x1| x1 - run.x[0]);
+        let nodes = (0..=run.x.len())
+            .map(|i| run.x[0] + (i as f64 - 0.5) * dx)
+            .collect();
         Ok(Reference {
             cells: run.x.len(),
+            nodes,
             times: times.to_vec(),
             states,
             last,
         })
+    }
+
+    /// State `i` averaged onto the uniform cells with edges `nodes` (the same domain):
+    /// `k` whole fine cells per cell when the counts nest, else each cell the integral of
+    /// the piecewise-constant reference over it (a conservative remap).
+    fn state_on(&self, i: usize, nodes: &[f64]) -> Vec<f64> {
+        let cells = nodes.len() - 1;
+        if self.cells % cells == 0 {
+            return restrict(&self.states[i], self.cells / cells);
+        }
+        let (u, l) = TwoLayerModel::unpack(&self.states[i]);
+        TwoLayerModel::pack(
+            &remap(&self.nodes, &u, nodes),
+            &remap(&self.nodes, &l, nodes),
+        )
     }
 
     fn diag(&self, name: &str) -> f64 {
@@ -87,12 +110,6 @@ pub fn run_one(
     cells: usize,
     reference: &Reference,
 ) -> Result<MeshRow, String> {
-    if reference.cells % cells != 0 {
-        return Err(format!(
-            "the reference's {} cells are not a multiple of {cells}",
-            reference.cells
-        ));
-    }
     let mut s = scene.clone();
     s.domain.mesh = mesh;
     s.domain.cells = Some(cells);
@@ -103,11 +120,20 @@ pub fn run_one(
     let (setup, outcome, rec) = solve_in_memory(&s).map_err(|e| e.to_string())?;
     let dx = setup.grid.dx;
     let v = setup.initial.deposit_volume;
-    let k = reference.cells / cells;
+    let nodes: Vec<f64> = (0..=setup.grid.x.len())
+        .map(|i| setup.grid.x[0] + (i as f64 - 0.5) * dx)
+        .collect();
+    let (lo, hi) = (reference.nodes[0], reference.nodes[reference.cells]);
+    let (a, b) = (nodes[0], nodes[cells]);
+    if (lo - a).abs() > 1e-9 * (b - a) || (hi - b).abs() > 1e-9 * (b - a) {
+        return Err(format!(
+            "the reference covers [{lo}, {hi}], the scene's grid [{a}, {b}]: they must be the same domain"
+        ));
+    }
     let mut errors = Vec::new();
-    for (t, r) in reference.times.iter().zip(&reference.states) {
+    for (k, t) in reference.times.iter().enumerate() {
         let e = match rec.times.iter().position(|s| s == t) {
-            Some(i) => l1_distance(&rec.states[i], &restrict(r, k), dx) / v,
+            Some(i) => l1_distance(&rec.states[i], &reference.state_on(k, &nodes), dx) / v,
             None => f64::NAN,
         };
         errors.push(e);
@@ -291,4 +317,42 @@ pub fn mesh_study_command(
         }
     }
     Ok(rows)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A reference on 10 cells of [−1, 1] (`h_u` = cell index, `h_l` = 1).
+    fn reference() -> Reference {
+        let u: Vec<f64> = (0..10).map(|i| i as f64).collect();
+        Reference {
+            cells: 10,
+            nodes: (0..=10).map(|i| -1.0 + 0.2 * i as f64).collect(),
+            times: vec![1.0],
+            states: vec![TwoLayerModel::pack(&u, &[1.0; 10])],
+            last: Vec::new(),
+        }
+    }
+
+    #[test]
+    fn a_reference_is_averaged_onto_cells_that_do_not_nest() {
+        let r = reference();
+        let nodes: Vec<f64> = (0..=4).map(|i| -1.0 + 0.5 * i as f64).collect();
+        let (u, l) = TwoLayerModel::unpack(&r.state_on(0, &nodes));
+        // the first cell [−1, −0.5]: fine cells 0 and 1 whole, half of cell 2
+        assert!((u[0] - (0.0 * 0.2 + 1.0 * 0.2 + 2.0 * 0.1) / 0.5).abs() < 1e-14);
+        // the integral is kept, and a constant stays constant
+        let total: f64 = u.iter().map(|v| v * 0.5).sum();
+        assert!((total - 45.0 * 0.2).abs() < 1e-12);
+        assert!(l.iter().all(|v| (v - 1.0).abs() < 1e-14));
+    }
+
+    #[test]
+    fn nesting_cells_take_whole_fine_cells() {
+        let r = reference();
+        let nodes: Vec<f64> = (0..=5).map(|i| -1.0 + 0.4 * i as f64).collect();
+        let (u, _) = TwoLayerModel::unpack(&r.state_on(0, &nodes));
+        assert_eq!(u, vec![0.5, 2.5, 4.5, 6.5, 8.5]);
+    }
 }
