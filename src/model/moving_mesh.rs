@@ -24,7 +24,8 @@
 //!
 //! **Node velocities.** A knot `k` moves with `V = Q_u / w_u⁺` (or `/ w_u⁻` when `Q_u < 0`), so
 //! that `F_u = 0`: the liquid behind it is a material volume. It is slowed smoothly to rest
-//! before it comes within a guard distance of a wall. Every other node relaxes towards
+//! before it comes within a guard distance of a wall, and while the cell ahead of it is
+//! squeezed (a front faster than its neighbours relax), so that no cell closes. Every other node relaxes towards
 //! equidistribution of a fixed cell weight `ρ_c` within its zone (a moving-mesh PDE of
 //! Huang & Russell's MMPDE5 type, discretised in the node index):
 //!
