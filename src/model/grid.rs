@@ -68,6 +68,12 @@ impl Geometry {
     }
 }
 
+/// The `cells + 1` edges of uniform cells of width `dx`, the first centred at `x0`.
+pub fn uniform_edges(x0: f64, dx: f64, cells: usize) -> Vec<f64> {
+    let lo = x0 - 0.5 * dx;
+    (0..=cells).map(|k| lo + k as f64 * dx).collect()
+}
+
 /// `N` cells of width `Δx`: planar, `Δx = 2X/N` and centres `x_j = −X + (j + ½)Δx` (with `N`
 /// even the grid is symmetric about `x = 0` and no centre sits on it, Appendix A);
 /// axisymmetric, `Δx = R/N` and centres `r_j = (j + ½)Δx`, the first face on the axis.
@@ -84,6 +90,11 @@ pub struct Grid {
 }
 
 impl Grid {
+    /// The `N + 1` cell edges.
+    pub fn edges(&self) -> Vec<f64> {
+        uniform_edges(self.x[0], self.dx, self.x.len())
+    }
+
     /// The planar grid on `[−X, X]`.
     pub fn new(half_width: f64, cells: usize) -> Self {
         let dx = 2.0 * half_width / cells as f64;

@@ -7,6 +7,7 @@ pub mod initial;
 pub mod mesh_layout;
 pub mod moving_mesh;
 pub mod physics;
+pub mod remap;
 pub mod two_layer;
 
 pub use moving_mesh::MovingMeshModel;

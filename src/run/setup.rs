@@ -5,9 +5,10 @@ use crate::analysis::diagnostics::{DiagnosticParams, Diagnostics};
 use crate::model::grid::Grid;
 use crate::model::initial::InitialDeposit;
 use crate::model::initial::{initial_state, InitialState};
-use crate::model::moving_mesh::{remap, MeshLayout};
+use crate::model::moving_mesh::MeshLayout;
 use crate::model::physics::flux::FluxParams;
 use crate::model::physics::rheology::YieldFunction;
+use crate::model::remap::remap;
 use crate::model::{MovingMeshModel, TwoLayerModel};
 use crate::output::OutputError;
 use crate::scene::{MeshKind, Method, NewtonKind, Scene};
@@ -203,9 +204,7 @@ impl Setup {
         let y = match &self.moving {
             Some(m) => {
                 let (x, h_u, h_l) = m.unpack(y);
-                let g = &self.model.grid;
-                let lo = g.x[0] - 0.5 * g.dx;
-                let target: Vec<f64> = (0..=g.cells()).map(|k| lo + k as f64 * g.dx).collect();
+                let target = self.model.grid.edges();
                 remapped =
                     TwoLayerModel::pack(&remap(&x, &h_u, &target), &remap(&x, &h_l, &target));
                 &remapped[..]
@@ -248,8 +247,8 @@ impl Setup {
 /// that does reach the wall is to follow. The rigid bed of figure 2 (μ_s = 5, t = 1e5, front
 /// at x = 9.34; `levee run --set physics.mu_s=5 --set domain.cells=N`) took, at N = 500 /
 /// 2000, 1 661 / 3 763 steps with a guard of 0.05 and a slowing band of a tenth
-/// ([`crate::model::moving_mesh`]), 1 167 / 2 443 with 0.01 or 0.02 and a twentieth (0.03: 2 456 at N = 2000);
-/// the extreme case α = 1e3 (front at the wall by t = 1e4) 4 092 steps with 0.05 and a tenth,
+/// ([`crate::model::moving_mesh`]), 1 167 / 2 443 with 0.01 or 0.02 and a twentieth
+/// (0.03: 2 456 at N = 2000); the extreme case α = 1e3 (front at the wall by t = 1e4) 4 092 steps with 0.05 and a tenth,
 /// 7 032 / 5 203 / 5 120 with 0.01 / 0.02 / 0.03 and a twentieth, and with 0.01 and a
 /// fiftieth α = 25 went below h_u = 0 (−8.5e-6) in the squeezed film cells.
 const GUARD_FRACTION: f64 = 0.02;

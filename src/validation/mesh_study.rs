@@ -10,7 +10,8 @@
 use super::common::{l1_distance, restrict};
 use super::plots::Plot;
 use super::report::{Table, Val};
-use crate::model::moving_mesh::remap;
+use crate::model::grid::uniform_edges;
+use crate::model::remap::remap;
 use crate::model::TwoLayerModel;
 use crate::output::RunFile;
 use crate::run::solve_in_memory;
@@ -51,9 +52,7 @@ impl Reference {
             .map(|(n, v)| (n.clone(), v[last_index]))
             .collect();
         let dx = run.x.get(1).map_or(f64::NAN, |x1| x1 - run.x[0]);
-        let nodes = (0..=run.x.len())
-            .map(|i| run.x[0] + (i as f64 - 0.5) * dx)
-            .collect();
+        let nodes = uniform_edges(run.x[0], dx, run.x.len());
         Ok(Reference {
             cells: run.x.len(),
             nodes,
@@ -120,9 +119,7 @@ pub fn run_one(
     let (setup, outcome, rec) = solve_in_memory(&s).map_err(|e| e.to_string())?;
     let dx = setup.grid.dx;
     let v = setup.initial.deposit_volume;
-    let nodes: Vec<f64> = (0..=setup.grid.x.len())
-        .map(|i| setup.grid.x[0] + (i as f64 - 0.5) * dx)
-        .collect();
+    let nodes = setup.grid.edges();
     let (lo, hi) = (reference.nodes[0], reference.nodes[reference.cells]);
     let (a, b) = (nodes[0], nodes[cells]);
     if (lo - a).abs() > 1e-9 * (b - a) || (hi - b).abs() > 1e-9 * (b - a) {
