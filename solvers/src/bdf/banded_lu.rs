@@ -13,7 +13,6 @@ use diffsol_la::error::LinearSolverError;
 use diffsol_la::{LinearOp, LinearSolver};
 
 /// Banded LU factorisation of the Newton matrix.
-#[derive(Default)]
 pub struct BandedLu {
     a: Option<FaerSparseMat<f64>>,
     n: usize,
@@ -28,8 +27,30 @@ pub struct BandedLu {
     /// which differs from it only from some column on is refactorised from there.
     factored: Vec<f64>,
     failure: Option<String>,
+    /// The diagonal is kept as the pivot while it is at least this fraction of the largest
+    /// entry below it in its column (threshold pivoting; 1: LAPACK's partial pivoting).
+    pivot_threshold: f64,
     /// Columns factorised, in all (work counter for tests and benchmarks).
     pub(crate) columns_factored: u64,
+}
+
+impl Default for BandedLu {
+    /// Unset, with partial pivoting.
+    fn default() -> Self {
+        BandedLu {
+            a: None,
+            n: 0,
+            kl: 0,
+            ku: 0,
+            ab: Vec::new(),
+            ipiv: Vec::new(),
+            reach: Vec::new(),
+            factored: Vec::new(),
+            failure: None,
+            pivot_threshold: 1.0,
+            columns_factored: 0,
+        }
+    }
 }
 
 fn failure(msg: String) -> LaError {
@@ -46,6 +67,16 @@ impl BandedLu {
     #[inline]
     fn idx(&self, i: usize, j: usize) -> usize {
         j * self.ldab() + self.kl + self.ku + i - j
+    }
+
+    /// Keep the diagonal as the pivot while it is at least `threshold` (in (0, 1]) of the
+    /// largest entry below it in its column. A row interchange lets the factor's upper
+    /// triangle reach `kl` columns further, up to twice the work of a column; levee's Newton
+    /// matrices have their largest entry off the diagonal in most columns (81 % of columns
+    /// interchanged on the figure-2 scene), mostly by less than a factor 1000.
+    pub fn with_pivot_threshold(mut self, threshold: f64) -> Self {
+        self.pivot_threshold = threshold;
+        self
     }
 
     /// Sub- and super-diagonal counts.
@@ -137,6 +168,7 @@ impl BandedLu {
         let (n, kl, ku) = (self.n, self.kl, self.ku);
         let kv = kl + ku;
         let ld = self.ldab();
+        let tau = self.pivot_threshold;
         let ab = &mut self.ab[..];
         let mut ju = if start > 0 { self.reach[start - 1] } else { 0 };
         for j in start..n {
@@ -153,6 +185,9 @@ impl BandedLu {
                     best = v.abs();
                     jp = i + 1;
                 }
+            }
+            if jp != 0 && ab[col].abs() >= tau * best {
+                jp = 0;
             }
             self.ipiv[j] = j + jp;
             if best == 0.0 || !best.is_finite() {
@@ -535,6 +570,52 @@ mod tests {
             lu.refactor_values(&pat.col_ptr, &pat.row_idx, &new);
             assert_eq!(lu.columns_factored - before, (n - p) as u64);
         }
+    }
+
+    /// Threshold pivoting keeps a diagonal pivot that is at least the threshold's fraction of
+    /// its column's largest entry below it, so that every multiplier of `L` is at most `1/τ`
+    /// (at most 1 with partial pivoting), interchanges rows where it is not, and solves as
+    /// accurately as partial pivoting on a matrix whose diagonal is small but not tiny.
+    #[test]
+    fn threshold_pivoting_keeps_large_enough_diagonals() {
+        let (n, kl, ku) = (60usize, 8usize, 8usize);
+        let (pat, mut vals) = random_band(n, kl, ku, 11);
+        // a first column with a diagonal far below the threshold: it must still be interchanged
+        let tiny = pat.position(0, 0).unwrap();
+        vals[tiny] = 1e-9;
+        let x: Vec<f64> = (0..n).map(|i| (i as f64 * 0.37).sin()).collect();
+        let mut b = vec![0.0; n];
+        pat.mul(&vals, &x, &mut b);
+        let mut swaps = Vec::new();
+        for tau in [1.0, 1e-3] {
+            let mut lu = BandedLu::for_pattern(&pat).with_pivot_threshold(tau);
+            lu.factor_values(&pat, &vals).unwrap();
+            let mut y = b.clone();
+            lu.solve(&mut y);
+            let e = y
+                .iter()
+                .zip(&x)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max);
+            assert!(e < 1e-9, "threshold {tau}: error {e:e}");
+            assert_ne!(lu.ipiv[0], 0, "threshold {tau}: tiny pivot kept");
+            for j in 0..n {
+                let col = j * lu.ldab() + kl + ku;
+                for i in 1..=kl.min(n - 1 - j) {
+                    let l = lu.ab[col + i].abs();
+                    assert!(
+                        l <= 1.0 / tau * (1.0 + 1e-12),
+                        "τ {tau}: L({}, {j}) = {l}",
+                        j + i
+                    );
+                }
+            }
+            swaps.push(lu.ipiv.iter().enumerate().filter(|(j, &p)| p != *j).count());
+        }
+        // the random diagonals are 1 % of the other entries: partial pivoting interchanges
+        // nearly every column, the threshold only the tiny one and those it disturbs
+        assert!(swaps[0] > n / 2, "{swaps:?}");
+        assert!(swaps[1] < swaps[0] / 4, "{swaps:?}");
     }
 
     #[test]

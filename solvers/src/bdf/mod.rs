@@ -68,7 +68,18 @@ pub struct BdfSettings {
     /// a full Newton solve with the matrix refreshed at every inner iterate (default `None`:
     /// diffsol's modified Newton alone; banded solver only; see [`newton_refresh`]).
     pub newton_refresh: Option<f64>,
+    /// The banded LU keeps the diagonal as the pivot while it is at least this fraction of the
+    /// largest entry below it (default [`PIVOT_THRESHOLD`]; 1 is LAPACK's partial pivoting),
+    /// in (0, 1].
+    pub pivot_threshold: f64,
 }
+
+/// The default [`BdfSettings::pivot_threshold`]: UMFPACK's for its symmetric strategy (which
+/// prefers the diagonal). Partial pivoting interchanged rows in 81 % of the columns of the
+/// figure-2 scene's Newton matrices, doubling the factors' reach; with 0.1 / 0.01 / 1e-3 /
+/// 1e-4, 59 / 35 / 3.0 / 1.3 % of the columns (N = 2000, t = 1e5; `levee bench`: LU 2.03 s
+/// at 1, 1.55 s at 0.01).
+pub const PIVOT_THRESHOLD: f64 = 1e-3;
 
 impl Default for BdfSettings {
     fn default() -> Self {
@@ -87,6 +98,7 @@ impl Default for BdfSettings {
             update_rhs_jacobian_after_steps: 1,
             linear_solver: LinearSolverKind::Banded,
             newton_refresh: None,
+            pivot_threshold: PIVOT_THRESHOLD,
         }
     }
 }
@@ -119,6 +131,12 @@ impl BdfSettings {
             ));
         }
         pos("pi_integral", self.pi_integral)?;
+        if !(self.pivot_threshold > 0.0 && self.pivot_threshold <= 1.0) {
+            return Err(format!(
+                "pivot_threshold = {}: must be in (0, 1]",
+                self.pivot_threshold
+            ));
+        }
         if self.max_steps == 0 || self.max_newton_iterations == 0 {
             return Err("max_steps and max_newton_iterations must be >= 1".into());
         }
@@ -132,6 +150,7 @@ trait NewtonSolver<'p>: LinearSolver<M> {
     fn for_system(
         _sys: &'p dyn crate::OdeSystem,
         _inner: Option<(newton_refresh::SharedTrace, newton_refresh::InnerSettings)>,
+        _pivot_threshold: f64,
     ) -> Self {
         Self::default()
     }
@@ -141,8 +160,9 @@ impl<'p> NewtonSolver<'p> for NewtonLu<'p> {
     fn for_system(
         sys: &'p dyn crate::OdeSystem,
         inner: Option<(newton_refresh::SharedTrace, newton_refresh::InnerSettings)>,
+        pivot_threshold: f64,
     ) -> Self {
-        NewtonLu::new(sys, inner)
+        NewtonLu::new(sys, inner, pivot_threshold)
     }
 }
 
@@ -216,7 +236,7 @@ impl Bdf {
                 };
                 (t, settings)
             });
-            let lu = LS::for_system(problem.system, inner);
+            let lu = LS::for_system(problem.system, inner, s.pivot_threshold);
             diffsol::Bdf::<_, LS>::new(&ode, state, lu)
         });
         // bound to a local so the solver (which borrows `ode`) is dropped before `ode`

@@ -111,8 +111,13 @@ pub struct NewtonLu<'a> {
 impl<'a> NewtonLu<'a> {
     /// The LU for `sys`'s Newton matrices, keeping its linear invariants, and with the inner
     /// solve if `inner` is given.
-    pub(crate) fn new(sys: &'a dyn OdeSystem, inner: Option<(SharedTrace, InnerSettings)>) -> Self {
+    pub(crate) fn new(
+        sys: &'a dyn OdeSystem,
+        inner: Option<(SharedTrace, InnerSettings)>,
+        pivot_threshold: f64,
+    ) -> Self {
         NewtonLu {
+            lu: RefCell::new(BandedLu::default().with_pivot_threshold(pivot_threshold)),
             inner: inner.map(|(trace, settings)| Inner {
                 sys,
                 trace,
