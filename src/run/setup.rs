@@ -389,6 +389,7 @@ pub fn integrator_with_h0(scene: &Scene, dx: f64, h0: Option<f64>) -> Box<dyn In
                 max_steps: s.max_steps as u64,
                 h0,
                 newton_refresh: full.then_some(FULL_NEWTON_THRESHOLD),
+                pivot_threshold: s.pivot_threshold,
                 // the full Newton solves refresh the matrix where it changes within a step
                 update_jacobian_after_steps: if full { 5 } else { 1 },
                 update_rhs_jacobian_after_steps: if full { 5 } else { 1 },

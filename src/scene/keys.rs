@@ -39,6 +39,8 @@ pub enum Range {
     Open(f64, f64),
     /// A finite number in the closed interval.
     Closed(f64, f64),
+    /// A finite number in `(a, b]`.
+    LeftOpen(f64, f64),
     /// An integer >= n.
     IntAtLeast(usize),
     /// An integer in `[lo, hi]`.
@@ -63,6 +65,7 @@ impl Range {
             Range::Finite => "a finite number".into(),
             Range::Open(a, b) => format!("a finite number in ({a}, {b})"),
             Range::Closed(a, b) => format!("a finite number in [{a}, {b}]"),
+            Range::LeftOpen(a, b) => format!("a finite number in ({a}, {b}]"),
             Range::IntAtLeast(n) => format!("an integer >= {n}"),
             Range::IntIn(a, b) => format!("an integer in [{a}, {b}]"),
             Range::Bool => "true or false".into(),
@@ -81,6 +84,7 @@ impl Range {
                 Range::NonNegative => v >= 0.0,
                 Range::Open(a, b) => v > a && v < b,
                 Range::Closed(a, b) => v >= a && v <= b,
+                Range::LeftOpen(a, b) => v > a && v <= b,
                 _ => true,
             }
     }
@@ -90,7 +94,7 @@ impl Range {
         let bad = |i: Option<usize>, shown: String| Err((i, shown));
         match (self, v) {
             (Range::Positive | Range::NonNegative | Range::Finite, Value::Num(x))
-            | (Range::Open(..) | Range::Closed(..), Value::Num(x))
+            | (Range::Open(..) | Range::Closed(..) | Range::LeftOpen(..), Value::Num(x))
                 if !self.number_ok(*x) =>
             {
                 bad(None, x.to_string())
@@ -282,6 +286,9 @@ pub const KEYS: &[Key] = &[
     key!("solver", "newton", Some("\"auto\""), Range::OneOf(&["auto", "modified", "full"]),
         "BDF's Newton iteration: \"modified\" (diffsol's: the matrix of the step's start) or \"full\" (an update far above the tolerance is replaced by a Newton solve with the matrix refreshed at every iterate, so that a face starting to yield within a step does not cut it); \"auto\": full on the moving mesh, modified on the uniform grid.",
         |_| Value::Other),
+    key!("solver", "pivot_threshold", Some("1e-3"), Range::LeftOpen(0.0, 1.0),
+        "BDF's banded LU keeps the diagonal as the pivot while it is at least this fraction of the largest entry below it in its column (1: LAPACK's partial pivoting). Partial pivoting interchanged rows in 81 % of the columns of figure 2's Newton matrices, doubling the factorisation's work; 1e-3 (UMFPACK's value for its diagonal-preferring strategy) in 3 %.",
+        |s| Value::Num(s.solver.pivot_threshold)),
     key!("output", "file", None, "\"figure2.h5\"", Range::NonEmptyPath, "",
         "Output HDF5 file; default \"<name>.h5\" in the current directory.",
         |s| s.output.file.as_deref().map_or(Value::Unset, Value::Path)),
@@ -539,6 +546,7 @@ impl Default for SolverSettings {
             rk4_factor: key_default("solver.rk4_factor"),
             max_steps: key_default("solver.max_steps"),
             newton: key_default("solver.newton"),
+            pivot_threshold: key_default("solver.pivot_threshold"),
         }
     }
 }

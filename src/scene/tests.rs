@@ -248,6 +248,15 @@ fn validation_rules() {
     rejects(&["solver.atol=0"], "solver.atol");
     rejects(&["solver.rk4_factor=-1"], "solver.rk4_factor");
     rejects(&["solver.max_steps=0"], "solver.max_steps");
+    rejects(&["solver.pivot_threshold=0"], "solver.pivot_threshold");
+    rejects(&["solver.pivot_threshold=1.5"], "solver.pivot_threshold");
+    assert_eq!(
+        with(&["solver.pivot_threshold=1"])
+            .unwrap()
+            .solver
+            .pivot_threshold,
+        1.0
+    );
     rejects(&["solver.newton=\"exact\""], "solver.newton");
     rejects(&["output.times=[1, 0.5]"], "output.times[1]");
     rejects(&["output.times=[1, 1]"], "output.times[1]");

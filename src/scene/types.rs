@@ -237,6 +237,9 @@ pub struct SolverSettings {
     pub max_steps: usize,
     /// How BDF's Newton iteration treats a large update (BDF only).
     pub newton: NewtonKind,
+    /// Threshold pivoting of BDF's banded LU, in (0, 1].
+    #[serde(deserialize_with = "de_f64")]
+    pub pivot_threshold: f64,
 }
 
 /// How BDF's Newton iteration treats an update far larger than the error tolerance.
