@@ -448,10 +448,13 @@ impl MovingMeshModel {
     fn add_node_jacobian(&self, i: usize, y: &[f64], sign: f64, values: &mut [f64]) {
         let n = self.cells;
         let inv = 1.0 / self.dref;
+        // seeded in place: building each from `Dual::var` copied 13 × 112 bytes through the
+        // stack, a quarter of this function's time (perf annotate)
         let mut local = [Dual::<WINDOW>::cst(0.0); WINDOW];
         for (s, l) in local.iter_mut().enumerate() {
             if let Some(g) = Self::global(i, s, n) {
-                *l = Dual::var(y[g], s);
+                l.v = y[g];
+                l.d[s] = 1.0;
             }
         }
         let base = (PER_CELL * i) as isize - 7;

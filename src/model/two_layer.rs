@@ -191,13 +191,15 @@ impl OdeSystem for TwoLayerModel {
         let n = self.cells();
         let g = &self.grid;
         for j in 0..n - 1 {
-            let mut w = [Dual::<STENCIL>::var(0.0, 0); STENCIL];
+            // seeded in place (as in `MovingMeshModel::add_node_jacobian`)
+            let mut w = [Dual::<STENCIL>::cst(0.0); STENCIL];
             let mut cols = [0usize; STENCIL];
             for k in 0..4 {
                 let c = self.stencil_cell(j, k);
                 for comp in 0..2 {
                     let slot = 2 * k + comp;
-                    w[slot] = Dual::var(y[2 * c + comp], slot);
+                    w[slot].v = y[2 * c + comp];
+                    w[slot].d[slot] = 1.0;
                     cols[slot] = 2 * c + comp;
                 }
             }
