@@ -112,7 +112,9 @@ impl BandedLu {
         vals: &[f64],
     ) -> Result<(), String> {
         self.factored.clear();
-        self.refactor_values(&p.col_ptr, &p.row_idx, vals);
+        if self.refactor_values(&p.col_ptr, &p.row_idx, vals) {
+            self.factored.extend_from_slice(vals);
+        }
         self.failure.clone().map_or(Ok(()), Err)
     }
 
@@ -307,25 +309,44 @@ impl BandedLu {
 }
 
 impl BandedLu {
-    /// Fill the band from the matrix's values (`vals`, in its pattern's order, or its own) and
-    /// factorise.
-    ///
-    /// Only the columns from the first one whose values differ from the last factorised
-    /// matrix are refactorised: the factors of the columns before it are unchanged (with
-    /// partial pivoting too — step `j` reads only columns `≤ j`), and the inner Newton solve's
-    /// refreshed matrices differ from the previous one only near the nodes that moved.
-    pub(crate) fn refactor(&mut self, vals: Option<&[f64]>) {
+    /// Fill the band from the matrix's own values and factorise, in full (diffsol's Newton
+    /// matrices: a new `c` changes every entry, so nothing is kept to compare the next with).
+    pub(crate) fn refactor(&mut self) {
         let Some(a) = self.a.take() else {
             self.failure = Some("LU used before its sparsity was set".into());
             return;
         };
         let m = &a.inner()[0];
-        self.refactor_values(m.col_ptr(), m.row_idx(), vals.unwrap_or(m.val()));
+        self.factored.clear();
+        self.refactor_values(m.col_ptr(), m.row_idx(), m.val());
         self.a = Some(a);
     }
 
-    /// [`Self::refactor`] for values `vals` in the pattern `(col_ptr, rows)`.
-    fn refactor_values(&mut self, col_ptr: &[usize], rows: &[usize], vals: &[f64]) {
+    /// Fill the band from `vals` (in the matrix's pattern order) and factorise, only from the
+    /// first column whose values differ from the last matrix factorised this way: the factors
+    /// of the columns before it are unchanged (with partial pivoting too — step `j` reads only
+    /// columns `≤ j`), and the inner Newton solve's refreshed matrices differ from the previous
+    /// one only near the nodes that moved. `vals` is kept for that comparison by swapping it
+    /// with the last one (so on return it holds an earlier matrix, or nothing): a copy of the
+    /// ~1 MB of values per factorisation was 5 % of the default scene's run.
+    pub(crate) fn refactor_owned(&mut self, vals: &mut Vec<f64>) {
+        let Some(a) = self.a.take() else {
+            self.failure = Some("LU used before its sparsity was set".into());
+            return;
+        };
+        let m = &a.inner()[0];
+        if self.refactor_values(m.col_ptr(), m.row_idx(), vals) {
+            std::mem::swap(&mut self.factored, vals);
+        } else {
+            self.factored.clear();
+        }
+        self.a = Some(a);
+    }
+
+    /// Factorise the matrix with values `vals` in the pattern `(col_ptr, rows)` from the first
+    /// column that differs from [`Self::factored`] (all of them if that is empty); whether it
+    /// succeeded.
+    fn refactor_values(&mut self, col_ptr: &[usize], rows: &[usize], vals: &[f64]) -> bool {
         let n = self.n;
         let first = if self.factored.len() == vals.len() {
             (0..n)
@@ -338,7 +359,7 @@ impl BandedLu {
             0
         };
         if first == n {
-            return; // the matrix factorised last
+            return self.failure.is_none(); // the matrix factorised last
         }
         let ld = self.ldab();
         self.ab[first * ld..].iter_mut().for_each(|v| *v = 0.0);
@@ -350,13 +371,11 @@ impl BandedLu {
         }
         self.replay_onto(first);
         let result = self.factor_from(first);
-        self.factored.clear();
-        if result.is_ok() {
-            self.factored.extend_from_slice(vals);
-        }
+        let ok = result.is_ok();
         self.failure = result
             .err()
             .map(|e| format!("banded LU failed (singular Newton matrix?): {e}"));
+        ok
     }
 
     /// Whether the matrix's pattern is `(col_ptr, row_idx)`.
@@ -437,7 +456,7 @@ impl LinearSolver<FaerSparseMat<f64>> for BandedLu {
         };
         op.matrix_inplace(&mut a);
         self.a = Some(a);
-        self.refactor(None);
+        self.refactor();
     }
 
     fn solve_in_place(&self, x: &mut FaerVec<f64>) -> Result<(), LaError> {
@@ -553,7 +572,11 @@ mod tests {
             let mut lu = BandedLu::for_pattern(&pat);
             lu.factor_values(&pat, &old).unwrap();
             let before = lu.columns_factored;
-            lu.refactor_values(&pat.col_ptr, &pat.row_idx, &new);
+            let refactor = |lu: &mut BandedLu, v: &[f64]| {
+                assert!(lu.refactor_values(&pat.col_ptr, &pat.row_idx, v));
+                lu.factored = v.to_vec();
+            };
+            refactor(&mut lu, &new);
             assert!(lu.is_ok());
             assert_eq!(lu.columns_factored - before, (n - p) as u64, "p = {p}");
             let mut fresh = BandedLu::for_pattern(&pat);
@@ -567,7 +590,7 @@ mod tests {
                 .all(|(a, b)| a.to_bits() == b.to_bits());
             assert!(same, "p = {p}: factors differ");
             // the same values again: nothing to do
-            lu.refactor_values(&pat.col_ptr, &pat.row_idx, &new);
+            refactor(&mut lu, &new);
             assert_eq!(lu.columns_factored - before, (n - p) as u64);
         }
     }

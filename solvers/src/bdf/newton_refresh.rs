@@ -179,7 +179,7 @@ impl NewtonLu<'_> {
         y: &[f64],
         partial: Option<(&[f64], &[f64])>,
         jac: &mut [f64],
-        m: &mut [f64],
+        m: &mut Vec<f64>,
     ) -> bool {
         let c = self.c.get();
         timed(Phase::Jacobian, || match partial {
@@ -187,15 +187,15 @@ impl NewtonLu<'_> {
             Some((y_ref, tol)) => inner.sys.jacobian_update_inplace(y, y_ref, tol, jac),
         });
         t.extra_jacobians += 1;
-        for (m, j) in m.iter_mut().zip(jac.iter()) {
-            *m = -c * j;
-        }
+        // (the LU keeps the values it factorises by swapping them with `m`'s)
+        m.clear();
+        m.extend(jac.iter().map(|j| -c * j));
         for &k in &self.diagonal {
             m[k] += 1.0;
         }
         t.extra_lus += 1;
         let mut lu = self.lu.borrow_mut();
-        timed(Phase::Lu, || lu.refactor(Some(m)));
+        timed(Phase::Lu, || lu.refactor_owned(m));
         lu.is_ok()
     }
 
@@ -362,7 +362,7 @@ impl LinearSolver<FaerSparseMat<f64>> for NewtonLu<'_> {
                     // back to the step's own matrix; the plain update stands
                     inner.trace.borrow_mut().extra_lus += 1;
                     let mut lu = self.lu.borrow_mut();
-                    timed(Phase::Lu, || lu.refactor(None));
+                    timed(Phase::Lu, || lu.refactor());
                 }
             }
         }
