@@ -472,6 +472,14 @@ impl LinearSolver<FaerSparseMat<f64>> for BandedLu {
 mod tests {
     use super::*;
 
+    /// `max |a − b|`.
+    fn max_difference(a: &[f64], b: &[f64]) -> f64 {
+        a.iter()
+            .zip(b)
+            .map(|(p, q)| (p - q).abs())
+            .fold(0.0, f64::max)
+    }
+
     /// A random banded matrix through the factorisation, against a dense product.
     #[test]
     fn banded_lu_solves_and_pivots() {
@@ -513,11 +521,7 @@ mod tests {
                 })
                 .collect();
             lu.solve_slice(&mut b, transpose);
-            let e = b
-                .iter()
-                .zip(&x)
-                .map(|(a, b)| (a - b).abs())
-                .fold(0.0, f64::max);
+            let e = max_difference(&b, &x);
             assert!(e < 1e-9, "transpose {transpose}: error {e}");
         }
         assert!(
@@ -615,11 +619,7 @@ mod tests {
             lu.factor_values(&pat, &vals).unwrap();
             let mut y = b.clone();
             lu.solve(&mut y);
-            let e = y
-                .iter()
-                .zip(&x)
-                .map(|(a, b)| (a - b).abs())
-                .fold(0.0, f64::max);
+            let e = max_difference(&y, &x);
             assert!(e < 1e-9, "threshold {tau}: error {e:e}");
             assert_ne!(lu.ipiv[0], 0, "threshold {tau}: tiny pivot kept");
             for j in 0..n {
