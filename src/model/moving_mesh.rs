@@ -26,8 +26,8 @@
 //! that `F_u = 0`: the liquid behind it is a material volume. It is slowed smoothly to rest
 //! before it comes within a guard distance of a wall, and while the cell ahead of it is
 //! squeezed (a front faster than its neighbours relax), so that no cell closes. Every other
-//! node relaxes towards equidistribution of a fixed cell weight `ρ_c` within its zone (a moving-mesh PDE of
-//! Huang & Russell's MMPDE5 type, discretised in the node index):
+//! node relaxes towards equidistribution of a fixed cell weight `ρ_c` within its zone (a
+//! moving-mesh PDE of Huang & Russell's MMPDE5 type, discretised in the node index):
 //!
 //! ```text
 //! V_i = (ρ_i Δ_i − ρ_{i−1} Δ_{i−1}) / (½(ρ_i + ρ_{i−1}) τ_z),   τ_z = π² τ / n_z²
@@ -325,8 +325,8 @@ impl GenericRhs for MovingMeshModel {
     }
 }
 
-/// A knot slows to rest when the cell it moves into is squeezed to below this fraction of its
-/// width in an evenly squeezed zone, and stops at half of it (see [`MovingMeshModel::room_factor`]).
+/// A knot slows while the cell ahead is below this fraction of its evenly squeezed width, and
+/// stops at half of it ([`MovingMeshModel::room_factor`]).
 const ROOM_FRACTION: f64 = 0.5;
 
 impl MovingMeshModel {
@@ -448,8 +448,7 @@ impl MovingMeshModel {
     fn add_node_jacobian(&self, i: usize, y: &[f64], sign: f64, values: &mut [f64]) {
         let n = self.cells;
         let inv = 1.0 / self.dref;
-        // seeded in place: building each from `Dual::var` copied 13 × 112 bytes through the
-        // stack, a quarter of this function's time (perf annotate)
+        // seeded in place (a `Dual::var` per slot was a quarter of this function's time)
         let mut local = [Dual::<WINDOW>::cst(0.0); WINDOW];
         for (s, l) in local.iter_mut().enumerate() {
             if let Some(g) = Self::global(i, s, n) {

@@ -248,9 +248,10 @@ impl Setup {
 /// at x = 9.34; `levee run --set physics.mu_s=5 --set domain.cells=N`) took, at N = 500 /
 /// 2000, 1 661 / 3 763 steps with a guard of 0.05 and a slowing band of a tenth
 /// ([`crate::model::moving_mesh`]), 1 167 / 2 443 with 0.01 or 0.02 and a twentieth
-/// (0.03: 2 456 at N = 2000); the extreme case α = 1e3 (front at the wall by t = 1e4) 4 092 steps with 0.05 and a tenth,
-/// 7 032 / 5 203 / 5 120 with 0.01 / 0.02 / 0.03 and a twentieth, and with 0.01 and a
-/// fiftieth α = 25 went below h_u = 0 (−8.5e-6) in the squeezed film cells.
+/// (0.03: 2 456 at N = 2000); the extreme case α = 1e3 (front at the wall by t = 1e4)
+/// 4 092 steps with 0.05 and a tenth, 7 032 / 5 203 / 5 120 with 0.01 / 0.02 / 0.03 and a
+/// twentieth, and with 0.01 and a fiftieth α = 25 went below h_u = 0 (−8.5e-6) in the
+/// squeezed film cells.
 const GUARD_FRACTION: f64 = 0.02;
 
 /// The moving-mesh model of a scene on `[0, X]` (mirrored) or `[−X, X]`, its knots at the

@@ -77,8 +77,8 @@ pub struct BdfSettings {
 /// The default [`BdfSettings::pivot_threshold`]: UMFPACK's for its symmetric strategy (which
 /// prefers the diagonal). Partial pivoting interchanged rows in 81 % of the columns of the
 /// figure-2 scene's Newton matrices, doubling the factors' reach; with 0.1 / 0.01 / 1e-3 /
-/// 1e-4, 59 / 35 / 3.0 / 1.3 % of the columns (N = 2000, t = 1e5; `levee bench`: LU 2.03 s
-/// at 1, 1.55 s at 0.01).
+/// 1e-4, 59 / 35 / 3.0 / 1.3 % of the columns (N = 2000, t = 1e5; `levee bench`, back to
+/// back: LU 2.42 s at 1, 1.43 s at 1e-3; BENCHMARKS.md "Session 9").
 pub const PIVOT_THRESHOLD: f64 = 1e-3;
 
 impl Default for BdfSettings {
