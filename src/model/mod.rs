@@ -5,6 +5,7 @@
 pub mod grid;
 pub mod initial;
 pub mod mesh_layout;
+pub mod moving_faces;
 pub mod moving_mesh;
 pub mod physics;
 pub mod remap;

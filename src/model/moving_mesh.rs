@@ -40,9 +40,13 @@
 //!
 //! **Jacobian.** Every node `i` contributes three functions, `F_u, F_l, V`, of the 13 unknowns
 //! of cells `i−2 … i+1` and nodes `i−2 … i+2`; they are written once in generic [`Real`]
-//! arithmetic and differentiated exactly on `Dual<13>`. The pattern is a band of ±8.
+//! arithmetic (the right-hand side) and differentiated exactly in two stages: each layer's
+//! face states by hand over its 9 unknowns ([`crate::model::moving_faces`]), then the flux and
+//! the node velocity on `Dual<8>` over the states and the middle nodes, chained. On
+//! `Dual<13>` throughout, the Jacobian cost a third more. The pattern is a band of ±8.
 
 pub use crate::model::mesh_layout::{MeshLayout, NodeKind};
+use crate::model::moving_faces::{WindowGeometry, LOCAL};
 use crate::model::physics::flux::{kt_flux, FaceStates, FluxParams, STENCIL};
 use crate::model::physics::real::{Dual, Real};
 use crate::model::two_layer::GenericRhs;
@@ -68,8 +72,9 @@ pub struct MovingMeshModel {
     /// Initial node positions.
     nodes0: Vec<f64>,
     pattern: JacobianPattern,
-    /// Per node `1..N−1` (index `i − 1`), value positions of `(row, window slot)`.
-    positions: Vec<[[usize; WINDOW]; 5]>,
+    /// Per node `1..N−1` (index `i − 1`) and window slot: the value position of the node's
+    /// first row in that column; its five rows `3i − 3 … 3i + 1` follow it contiguously.
+    positions: Vec<[usize; WINDOW]>,
 }
 
 impl MovingMeshModel {
@@ -106,12 +111,13 @@ impl MovingMeshModel {
         };
         let mut positions = Vec::with_capacity(n - 1);
         for i in 1..n {
-            let rows = Self::rows_of(i);
-            let mut pos = [[usize::MAX; WINDOW]; 5];
-            for (r, &row) in rows.iter().enumerate() {
-                for s in 0..WINDOW {
-                    if let Some(g) = Self::global(i, s, n) {
-                        pos[r][s] = pattern.position(row, g).expect("in pattern");
+            let first = PER_CELL * (i - 1);
+            let mut pos = [usize::MAX; WINDOW];
+            for (s, p) in pos.iter_mut().enumerate() {
+                if let Some(g) = Self::global(i, s, n) {
+                    *p = pattern.position(first, g).expect("in pattern");
+                    for k in 1..5 {
+                        assert_eq!(pattern.position(first + k, g), Some(*p + k));
                     }
                 }
             }
@@ -131,10 +137,10 @@ impl MovingMeshModel {
         })
     }
 
-    /// Rows fed by node `i`: `q_u, q_l` of cell `i−1`, of cell `i`, and node `i`'s own row.
+    /// Rows fed by node `i`: `q_u, q_l` of cell `i−1`, node `i`'s own row, `q_u, q_l` of cell
+    /// `i` — the five consecutive rows `3i − 3 … 3i + 1`.
     fn rows_of(i: usize) -> [usize; 5] {
-        let (l, r) = (PER_CELL * (i - 1), PER_CELL * i);
-        [l, l + 1, r, r + 1, PER_CELL * (i - 1) + 2]
+        std::array::from_fn(|k| PER_CELL * (i - 1) + k)
     }
 
     /// Global index of window slot `s` of node `i` (window starts at `3i − 7`), if it is an
@@ -220,44 +226,62 @@ impl MovingMeshModel {
             .fold(f64::INFINITY, f64::min)
     }
 
+    /// Where the five nodes `i−2 … i+2` of node `i`'s window come from: node `k` itself
+    /// (`None`), or beyond a wall its mirror image `offset − x_k` (`Some(offset)`).
+    #[inline(always)]
+    fn window_nodes(&self, i: usize) -> [(usize, Option<f64>); 5] {
+        let n = self.cells as isize;
+        let mut nodes = [(0, None); 5];
+        for (j, node) in nodes.iter_mut().enumerate() {
+            let k = i as isize - 2 + j as isize;
+            *node = if k < 0 {
+                ((-k) as usize, Some(2.0 * self.a))
+            } else if k > n {
+                ((2 * n - k) as usize, Some(2.0 * self.b))
+            } else {
+                (k as usize, None)
+            };
+        }
+        nodes
+    }
+
+    /// Cells `i−2 … i+1` of node `i`'s window, mirrored beyond the ends.
+    #[inline(always)]
+    fn window_cells(&self, i: usize) -> [usize; 4] {
+        let n = self.cells as isize;
+        let mut cells = [0; 4];
+        for (j, cell) in cells.iter_mut().enumerate() {
+            let c = i as isize - 2 + j as isize;
+            *cell = if c < 0 {
+                (-c - 1) as usize
+            } else if c >= n {
+                (2 * n - 1 - c) as usize
+            } else {
+                c as usize
+            };
+        }
+        cells
+    }
+
     /// `F_u, F_l, V` of node `i` (1 ≤ i ≤ N−1) from accessors of the contents `q(cell, comp)`
-    /// (cells `i−2 … i+1`, mirrored beyond the ends) and node positions `x(node)`
-    /// (nodes `i−2 … i+2`, mirrored beyond the ends).
-    #[inline]
+    /// and node positions `x(node)` (the window's, [`Self::window_cells`],
+    /// [`Self::window_nodes`]).
+    #[inline(always)]
     fn node_terms<R: Real>(
         &self,
         i: usize,
         q: impl Fn(usize, usize) -> R,
         x: impl Fn(usize) -> R,
     ) -> [R; 3] {
-        let n = self.cells as isize;
-        let (a, b) = (self.a, self.b);
-        // node positions with mirror images beyond the walls
-        let node = |k: isize| -> R {
-            if k < 0 {
-                R::cst(2.0 * a) - x((-k) as usize)
-            } else if k > n {
-                R::cst(2.0 * b) - x((2 * n - k) as usize)
-            } else {
-                x(k as usize)
-            }
-        };
-        let cell = |c: isize| -> usize {
-            if c < 0 {
-                (-c - 1) as usize
-            } else if c >= n {
-                (2 * n - 1 - c) as usize
-            } else {
-                c as usize
-            }
-        };
-        let ii = i as isize;
-        let xs: [R; 5] = std::array::from_fn(|k| node(ii - 2 + k as isize));
+        let xs: [R; 5] = self.window_nodes(i).map(|(k, mirror)| match mirror {
+            None => x(k),
+            Some(offset) => R::cst(offset) - x(k),
+        });
+        let cells = self.window_cells(i);
         let mut w = [R::cst(0.0); STENCIL];
         let mut xc = [R::cst(0.0); 4];
         let mut dx = [R::cst(0.0); 4];
-        for k in 0..4 {
-            let c = cell(ii - 2 + k as isize);
+        for (k, &c) in cells.iter().enumerate() {
             let width = xs[k + 1] - xs[k];
             let inv = width.recip().scale(self.dref);
             w[2 * k] = q(c, 0) * inv;
@@ -266,18 +290,24 @@ impl MovingMeshModel {
             dx[k] = width;
         }
         let st = FaceStates::nonuniform(self.flux.limiter, &w, &xc, &dx);
-        let (qu, ql) = kt_flux(&self.flux, &st);
+        self.node_outputs(i, &st, &[xs[1], xs[2], xs[3]])
+    }
+
+    /// `F_u, F_l, V` of node `i` from its face states and the positions of nodes `i−1, i, i+1`.
+    #[inline(always)]
+    fn node_outputs<R: Real>(&self, i: usize, st: &FaceStates<R>, mid: &[R; 3]) -> [R; 3] {
+        let (qu, ql) = kt_flux(&self.flux, st);
         let v = match self.kinds[i] {
             NodeKind::Fixed => R::cst(0.0),
             NodeKind::Knot { lo, hi } => {
                 let carried = if qu.re() >= 0.0 { st.up } else { st.um };
                 let speed = qu * carried.recip();
                 let d = speed.re();
-                speed * guard_factor(xs[2], lo, hi, d) * self.room_factor(i, &xs, lo, hi, d)
+                speed * guard_factor(mid[1], lo, hi, d) * self.room_factor(i, mid, lo, hi, d)
             }
             NodeKind::Relax { rate } => {
                 let (wl, wr) = (self.weight[i - 1], self.weight[i]);
-                ((xs[3] - xs[2]).scale(wr) - (xs[2] - xs[1]).scale(wl))
+                ((mid[2] - mid[1]).scale(wr) - (mid[1] - mid[0]).scale(wl))
                     .scale(2.0 * rate / (wl + wr))
             }
         };
@@ -337,14 +367,14 @@ impl MovingMeshModel {
     /// otherwise tangled the mesh: with 70 % of the cells between the fronts, the knot of
     /// the heavy-deposit extreme case passed its neighbour at t = 0.0295 and the run stopped.
     #[inline]
-    fn room_factor<R: Real>(&self, i: usize, xs: &[R; 5], lo: f64, hi: f64, direction: f64) -> R {
+    fn room_factor<R: Real>(&self, i: usize, mid: &[R; 3], lo: f64, hi: f64, direction: f64) -> R {
         let x0 = &self.nodes0;
         let (gap, even) = if direction >= 0.0 {
             let scale = (x0[i + 1] - x0[i]) / (hi - x0[i]);
-            (xs[3] - xs[2], (R::cst(hi) - xs[2]).scale(scale))
+            (mid[2] - mid[1], (R::cst(hi) - mid[1]).scale(scale))
         } else {
             let scale = (x0[i] - x0[i - 1]) / (x0[i] - lo);
-            (xs[2] - xs[1], (xs[2] - R::cst(lo)).scale(scale))
+            (mid[1] - mid[0], (mid[1] - R::cst(lo)).scale(scale))
         };
         if !(even.re() > 0.0) {
             return R::cst(1.0);
@@ -443,45 +473,91 @@ impl OdeSystem for MovingMeshModel {
 
 impl MovingMeshModel {
     /// Add `sign` times node `i`'s derivatives at `y` to `values` (rows `q_u, q_l` of cell
-    /// `i−1`, of cell `i`, node `i`'s own row).
+    /// `i−1`, of cell `i`, node `i`'s own row): each layer's face states with their partials
+    /// by hand ([`WindowGeometry::layer`]), the flux and node velocity on `Dual<8>` over the
+    /// states and the middle three nodes, chained to the window's 13 unknowns.
     #[inline]
     fn add_node_jacobian(&self, i: usize, y: &[f64], sign: f64, values: &mut [f64]) {
         let n = self.cells;
         let inv = 1.0 / self.dref;
-        // seeded in place (a `Dual::var` per slot was a quarter of this function's time)
-        let mut local = [Dual::<WINDOW>::cst(0.0); WINDOW];
-        for (s, l) in local.iter_mut().enumerate() {
-            if let Some(g) = Self::global(i, s, n) {
-                l.v = y[g];
-                l.d[s] = 1.0;
-            }
-        }
         let base = (PER_CELL * i) as isize - 7;
         let slot = |g: usize| (g as isize - base) as usize;
-        let (a, b) = (self.a, self.b);
-        let x = |k: usize| {
-            if k == 0 {
-                Dual::cst(a)
-            } else if k == n {
-                Dual::cst(b)
-            } else {
-                local[slot(PER_CELL * (k - 1) + 2)]
-            }
+        let nodes = self.window_nodes(i);
+        let x = |k: usize| match k {
+            0 => self.a,
+            k if k == n => self.b,
+            k => y[PER_CELL * (k - 1) + 2],
         };
-        let q = |c: usize, comp: usize| local[slot(PER_CELL * c + comp)];
-        let [fu, fl, v] = self.node_terms(i, q, x);
+        // each window node's position, its slot and the sign of its image (the walls are
+        // fixed: no slot)
+        let mut xs = [0.0; 5];
+        let mut node_slot = [None; 5];
+        for ((xj, ns), (k, mirror)) in xs.iter_mut().zip(node_slot.iter_mut()).zip(nodes) {
+            *xj = match mirror {
+                None => x(k),
+                Some(offset) => offset - x(k),
+            };
+            let sign = if mirror.is_some() { -1.0 } else { 1.0 };
+            *ns = (k != 0 && k != n).then(|| (slot(PER_CELL * (k - 1) + 2), sign));
+        }
+        let cells = self.window_cells(i);
+        let mut q = [[0.0; 4]; 2];
+        for (k, &c) in cells.iter().enumerate() {
+            q[0][k] = y[PER_CELL * c];
+            q[1][k] = y[PER_CELL * c + 1];
+        }
+        let geo = WindowGeometry::new(&xs, self.dref);
+        let limiter = self.flux.limiter;
+        let (u, l) = (geo.layer(limiter, &q[0]), geo.layer(limiter, &q[1]));
+        let z = |k: usize, v: f64| Dual::<8>::var(v, k);
+        let st = FaceStates {
+            um: z(0, u.m),
+            lm: z(1, l.m),
+            up: z(2, u.p),
+            lp: z(3, l.p),
+            s: z(4, ((u.w2 + l.w2) - (u.w1 + l.w1)) * geo.inv_mid()),
+        };
+        let out = self.node_outputs(i, &st, &[z(5, xs[1]), z(6, xs[2]), z(7, xs[3])]);
+        // each output's partials over the window: through both layers' states and the slope,
+        // and directly through the middle three nodes
+        let mut d = [[0.0; WINDOW]; 3];
+        for (o, row) in out.iter().zip(d.iter_mut()) {
+            let g = o.d;
+            let mut local = [[0.0; LOCAL]; 2];
+            let layers = [(&u, g[0], g[2]), (&l, g[1], g[3])];
+            for ((f, m, p), lo) in layers.into_iter().zip(local.iter_mut()) {
+                for j in 0..LOCAL {
+                    lo[j] = m * f.dm[j] + p * f.dp[j] + g[4] * f.dslope[j];
+                }
+            }
+            for k in 1..=3 {
+                local[0][LOCAL - 5 + k] += g[4 + k];
+            }
+            for (k, &c) in cells.iter().enumerate() {
+                row[slot(PER_CELL * c)] += local[0][k];
+                row[slot(PER_CELL * c + 1)] += local[1][k];
+            }
+            for (k, ns) in node_slot.iter().enumerate() {
+                if let Some((sl, sg)) = *ns {
+                    let j = LOCAL - 5 + k;
+                    row[sl] += sg * (local[0][j] + local[1][j]);
+                }
+            }
+        }
+        let [fu, fl, v] = &d;
         let pos = &self.positions[i - 1];
         for s in 0..WINDOW {
-            if pos[0][s] == usize::MAX {
+            if pos[s] == usize::MAX {
                 continue;
             }
-            let (du, dl) = (sign * fu.d[s] * inv, sign * fl.d[s] * inv);
-            // F leaves cell i−1 and enters cell i
-            values[pos[0][s]] -= du;
-            values[pos[1][s]] -= dl;
-            values[pos[2][s]] += du;
-            values[pos[3][s]] += dl;
-            values[pos[4][s]] += sign * v.d[s];
+            let (du, dl) = (sign * fu[s] * inv, sign * fl[s] * inv);
+            // F leaves cell i−1 and enters cell i; rows as in `rows_of`
+            let block = &mut values[pos[s]..pos[s] + 5];
+            block[0] -= du;
+            block[1] -= dl;
+            block[2] += sign * v[s];
+            block[3] += du;
+            block[4] += dl;
         }
     }
 }
@@ -548,6 +624,46 @@ mod tests {
             for comp in 0..2 {
                 let total: f64 = (0..m.cells()).map(|c| f[3 * c + comp]).sum();
                 assert!(total.abs() < 1e-13, "layer {comp}: {total}");
+            }
+        }
+    }
+
+    /// The assembled Jacobian (face states differentiated by hand, the rest on narrow duals)
+    /// is the exact derivative of the right-hand side: the generic right-hand side on duals
+    /// seeded with every unknown, for the limiters with a reconstruction, mirrored and whole.
+    #[test]
+    fn jacobian_is_the_exact_derivative_of_the_rhs() {
+        const K: usize = 120;
+        for mirror in [true, false] {
+            for limiter in [Limiter::Minmod, Limiter::VanAlbada] {
+                let mut m = model(mirror);
+                m.flux.limiter = limiter;
+                let y = state(&m);
+                assert_eq!(y.len(), K);
+                let yd: Vec<Dual<K>> = y
+                    .iter()
+                    .enumerate()
+                    .map(|(k, &v)| Dual::var(v, k))
+                    .collect();
+                let mut f = vec![Dual::cst(0.0); K];
+                m.rhs_generic(&yd, &mut f);
+                let p = m.jacobian_pattern();
+                let mut vals = vec![0.0; p.nnz()];
+                m.jacobian_inplace(&y, &mut vals);
+                for col in 0..K {
+                    let mut analytic = vec![0.0; K];
+                    for k in p.col_ptr[col]..p.col_ptr[col + 1] {
+                        analytic[p.row_idx[k]] = vals[k];
+                    }
+                    let scale = f.iter().fold(1e-300f64, |a, r| a.max(r.d[col].abs()));
+                    for (row, (a, r)) in analytic.iter().zip(&f).enumerate() {
+                        assert!(
+                            (a - r.d[col]).abs() <= 1e-13 * scale,
+                            "mirror {mirror}, {limiter:?}, ({row}, {col}): {a:e} vs {:e}",
+                            r.d[col]
+                        );
+                    }
+                }
             }
         }
     }

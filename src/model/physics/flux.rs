@@ -24,10 +24,7 @@
 //! zero-flux faces, with mirror ghost cells (∂h/∂x = 0) for the reconstruction.
 
 use super::real::{Kernel, Real};
-use super::rheology::{
-    dragged_mobility, dragged_mobility_dl, dragged_mobility_du, granular_mobility,
-    granular_mobility_dl, granular_mobility_du, viscous_mobility, YieldFunction,
-};
+use super::rheology::{Powers, YieldFunction};
 use serde::{Deserialize, Serialize};
 
 /// Slope limiter of the face reconstruction.
@@ -108,7 +105,7 @@ fn minmod<R: Real>(a: R, b: R) -> R {
 
 /// Limited undivided slope from the backward and forward differences `a`, `b`.
 #[inline]
-fn limit<R: Real>(kind: Limiter, a: R, b: R) -> R {
+pub(crate) fn limit<R: Real>(kind: Limiter, a: R, b: R) -> R {
     match kind {
         Limiter::Minmod => minmod(a, b),
         Limiter::VanAlbada => {
@@ -192,9 +189,8 @@ pub fn face_flux<R: Real>(p: &FluxParams, w: &[R; STENCIL]) -> (R, R) {
 /// The Kurganov–Tadmor flux `(Q_u, Q_l)` from the face states (the formula at the top).
 ///
 /// The flux is a function of the five face quantities only, so a Jacobian differentiates it
-/// on five-wide duals and chains them to the stencil's unknowns ([`Real::apply`]): the
-/// costly part (yield function, mobilities, local speeds) runs on `Dual<5>` instead of
-/// `Dual<13>` on the moving mesh (1.2× faster Jacobian there).
+/// on five-wide duals and chains them to the stencil's unknowns ([`Real::apply`]), and each
+/// side's terms — the mobilities, most of the work — on four-wide ones (`SideKernel`).
 #[inline]
 pub fn kt_flux<R: Real>(p: &FluxParams, st: &FaceStates<R>) -> (R, R) {
     let [q_u, q_l] = R::apply(&KtKernel(p), [st.um, st.lm, st.up, st.lp, st.s]);
@@ -213,40 +209,49 @@ impl Kernel<5, 2> for KtKernel<'_> {
     }
 }
 
-/// The Kurganov–Tadmor flux, evaluated in `R` throughout.
+/// The Kurganov–Tadmor flux from the two sides' terms ([`SideKernel`]).
 #[inline]
 fn kt_flux_of_states<R: Real>(p: &FluxParams, st: &FaceStates<R>) -> (R, R) {
     let half = |x: R| x.scale(0.5);
     let FaceStates { um, lm, up, lp, s } = *st;
+    let side = SideKernel(p);
     let f = p.yield_fn.eval(s);
-    let alpha = p.alpha;
-    let g_u = |u: R, l: R| -(dragged_mobility(u, l) * f) - (viscous_mobility(u) * s).scale(alpha);
-    let g_l = |u: R, l: R| -(granular_mobility(u, l) * f);
-    // −∂G/∂w at fixed slope (the sign does not change |λ|)
-    let j_uu = |u: R, l: R| {
-        let up = u.pos();
-        dragged_mobility_du(u, l) * f + (up * up * s).scale(3.0 * alpha)
-    };
-    let j_ll = |u: R, l: R| granular_mobility_dl(u, l) * f;
+    let [gu_m, gl_m, au_m, al_m] = R::apply(&side, [um, lm, s, f]);
+    let [gu_p, gl_p, au_p, al_p] = R::apply(&side, [up, lp, s, f]);
     let max = |a: R, b: R| if a.re() >= b.re() { a } else { b };
-    let (a_u, a_l) = match p.local_speed {
-        LocalSpeed::PerLayer => (
-            max(j_uu(um, lm).abs(), j_uu(up, lp).abs()),
-            max(j_ll(um, lm).abs(), j_ll(up, lp).abs()),
-        ),
-        LocalSpeed::Spectral => {
-            let rho = |u: R, l: R| {
-                let j_ul = dragged_mobility_dl(u, l) * f;
-                let j_lu = granular_mobility_du(u, l) * f;
-                spectral_radius(j_uu(u, l), j_ul, j_lu, j_ll(u, l))
-            };
-            let a = max(rho(um, lm), rho(up, lp));
-            (a, a)
-        }
-    };
-    let q_u = half(g_u(um, lm) + g_u(up, lp)) - half(a_u * (up - um));
-    let q_l = half(g_l(um, lm) + g_l(up, lp)) - half(a_l * (lp - lm));
+    let (a_u, a_l) = (max(au_m, au_p), max(al_m, al_p));
+    let q_u = half(gu_m + gu_p) - half(a_u * (up - um));
+    let q_l = half(gl_m + gl_p) - half(a_l * (lp - lm));
     (q_u, q_l)
+}
+
+/// One side's terms of the flux at a face, functions of its state `(h_u, h_l)`, the slope `s`
+/// and `F(s)` only: the fluxes `G_u, G_l` and the local speeds `(a_u, a_l)` (per layer, or the
+/// spectral radius twice). Four inputs, so a Jacobian evaluates the mobilities — most of the
+/// flux's work — on `Dual<4>` ([`Real::apply`]).
+struct SideKernel<'a>(&'a FluxParams);
+
+impl Kernel<4, 4> for SideKernel<'_> {
+    #[inline(always)]
+    fn eval<R: Real>(&self, [u, l, s, f]: [R; 4]) -> [R; 4] {
+        let p = self.0;
+        let alpha = p.alpha;
+        let m = Powers::new(u, l);
+        let g_u = -(m.dragged() * f) - (m.viscous() * s).scale(alpha);
+        let g_l = -(m.granular() * f);
+        // −∂G/∂w at fixed slope (the sign does not change |λ|)
+        let j_uu = m.dragged_du() * f + (m.u() * m.u() * s).scale(3.0 * alpha);
+        let j_ll = m.granular_dl() * f;
+        match p.local_speed {
+            LocalSpeed::PerLayer => [g_u, g_l, j_uu.abs(), j_ll.abs()],
+            LocalSpeed::Spectral => {
+                let j_ul = m.dragged_dl() * f;
+                let j_lu = m.granular_du() * f;
+                let rho = spectral_radius(j_uu, j_ul, j_lu, j_ll);
+                [g_u, g_l, rho, rho]
+            }
+        }
+    }
 }
 
 #[cfg(test)]

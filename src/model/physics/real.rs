@@ -67,36 +67,36 @@ pub trait Kernel<const M: usize, const P: usize> {
 }
 
 impl Real for f64 {
-    #[inline]
+    #[inline(always)]
     fn cst(v: f64) -> Self {
         v
     }
-    #[inline]
+    #[inline(always)]
     fn re(&self) -> f64 {
         *self
     }
-    #[inline]
+    #[inline(always)]
     fn scale(self, c: f64) -> Self {
         self * c
     }
-    #[inline]
+    #[inline(always)]
     fn sqrt(self) -> Self {
         f64::sqrt(self)
     }
-    #[inline]
+    #[inline(always)]
     fn recip(self) -> Self {
         1.0 / self
     }
-    #[inline]
+    #[inline(always)]
     fn pow12(self) -> Self {
         self.max(0.0).sqrt()
     }
-    #[inline]
+    #[inline(always)]
     fn pow32(self) -> Self {
         let h = self.max(0.0);
         h * h.sqrt()
     }
-    #[inline]
+    #[inline(always)]
     fn pow52(self) -> Self {
         let h = self.max(0.0);
         h * h * h.sqrt()
@@ -117,7 +117,7 @@ impl<const K: usize> Dual<K> {
         d[i] = 1.0;
         Dual { v, d }
     }
-    #[inline]
+    #[inline(always)]
     fn chain(self, v: f64, dv: f64) -> Self {
         let mut d = self.d;
         d.iter_mut().for_each(|x| *x *= dv);
@@ -127,7 +127,7 @@ impl<const K: usize> Dual<K> {
 
 impl<const K: usize> Add for Dual<K> {
     type Output = Self;
-    #[inline]
+    #[inline(always)]
     fn add(self, o: Self) -> Self {
         let mut d = self.d;
         d.iter_mut().zip(o.d).for_each(|(a, b)| *a += b);
@@ -137,7 +137,7 @@ impl<const K: usize> Add for Dual<K> {
 
 impl<const K: usize> Sub for Dual<K> {
     type Output = Self;
-    #[inline]
+    #[inline(always)]
     fn sub(self, o: Self) -> Self {
         let mut d = self.d;
         d.iter_mut().zip(o.d).for_each(|(a, b)| *a -= b);
@@ -147,7 +147,7 @@ impl<const K: usize> Sub for Dual<K> {
 
 impl<const K: usize> Mul for Dual<K> {
     type Output = Self;
-    #[inline]
+    #[inline(always)]
     fn mul(self, o: Self) -> Self {
         let mut d = [0.0; K];
         for ((x, a), b) in d.iter_mut().zip(self.d).zip(o.d) {
@@ -159,36 +159,36 @@ impl<const K: usize> Mul for Dual<K> {
 
 impl<const K: usize> Neg for Dual<K> {
     type Output = Self;
-    #[inline]
+    #[inline(always)]
     fn neg(self) -> Self {
         self.chain(-self.v, -1.0)
     }
 }
 
 impl<const K: usize> Real for Dual<K> {
-    #[inline]
+    #[inline(always)]
     fn cst(v: f64) -> Self {
         Dual { v, d: [0.0; K] }
     }
-    #[inline]
+    #[inline(always)]
     fn re(&self) -> f64 {
         self.v
     }
-    #[inline]
+    #[inline(always)]
     fn scale(self, c: f64) -> Self {
         self.chain(self.v * c, c)
     }
-    #[inline]
+    #[inline(always)]
     fn sqrt(self) -> Self {
         let r = self.v.sqrt();
         self.chain(r, 0.5 / r)
     }
-    #[inline]
+    #[inline(always)]
     fn recip(self) -> Self {
         let r = 1.0 / self.v;
         self.chain(r, -r * r)
     }
-    #[inline]
+    #[inline(always)]
     fn pow12(self) -> Self {
         if self.v <= 0.0 {
             return Self::cst(0.0);
@@ -196,7 +196,7 @@ impl<const K: usize> Real for Dual<K> {
         let r = self.v.sqrt();
         self.chain(r, 0.5 / r)
     }
-    #[inline]
+    #[inline(always)]
     fn pow32(self) -> Self {
         if self.v <= 0.0 {
             return Self::cst(0.0);
@@ -204,7 +204,7 @@ impl<const K: usize> Real for Dual<K> {
         let r = self.v.sqrt();
         self.chain(self.v * r, 1.5 * r)
     }
-    #[inline]
+    #[inline(always)]
     fn pow52(self) -> Self {
         if self.v <= 0.0 {
             return Self::cst(0.0);
@@ -212,7 +212,7 @@ impl<const K: usize> Real for Dual<K> {
         let r = self.v.sqrt();
         self.chain(self.v * self.v * r, 2.5 * self.v * r)
     }
-    #[inline]
+    #[inline(always)]
     fn apply<const M: usize, const P: usize>(
         kernel: &impl Kernel<M, P>,
         x: [Self; M],
@@ -220,17 +220,23 @@ impl<const K: usize> Real for Dual<K> {
         if K <= M {
             return kernel.eval(x);
         }
-        let inner = kernel.eval::<Dual<M>>(std::array::from_fn(|m| Dual::var(x[m].v, m)));
-        std::array::from_fn(|p| {
-            let mut d = [0.0; K];
-            for (m, xm) in x.iter().enumerate() {
-                let g = inner[p].d[m];
+        // plain loops: `array::from_fn` closures were left out of line in the hot path
+        let mut seeds = [Dual::<M>::cst(0.0); M];
+        for (m, (s, xm)) in seeds.iter_mut().zip(&x).enumerate() {
+            s.v = xm.v;
+            s.d[m] = 1.0;
+        }
+        let inner = kernel.eval(seeds);
+        let mut out = [Self::cst(0.0); P];
+        for (o, ip) in out.iter_mut().zip(&inner) {
+            o.v = ip.v;
+            for (xm, &g) in x.iter().zip(&ip.d) {
                 if g != 0.0 {
-                    d.iter_mut().zip(xm.d).for_each(|(a, b)| *a += g * b);
+                    o.d.iter_mut().zip(xm.d).for_each(|(a, b)| *a += g * b);
                 }
             }
-            Dual { v: inner[p].v, d }
-        })
+        }
+        out
     }
 }
 

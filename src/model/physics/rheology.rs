@@ -53,74 +53,155 @@ impl YieldFunction {
     }
 }
 
-/// Granular mobility `M_l(h_u, h_l) = (2/5)[H^{3/2}(3h_l − 2h_u) + 2h_u^{5/2}]`, so that
-/// `Q_l = −M_l F(∂H/∂x)` (2.11).
-///
-/// `M_l ≥ 0` with `M_l = O(h_l²)` as `h_l → 0`; the two terms cancel there, so the rounded
-/// value is clamped at zero (a negative mobility would push grains up the slope).
+/// The powers of one state `(h_u, h_l)` (each clamped at zero) that the mobilities share,
+/// computed once: a face side needs five mobilities, which otherwise took nine square roots.
+#[derive(Debug, Clone, Copy)]
+pub struct Powers<R> {
+    u: R,
+    l: R,
+    h: R,
+    h12: R,
+    h32: R,
+    u32: R,
+    u52: R,
+}
+
+impl<R: Real> Powers<R> {
+    #[inline]
+    pub fn new(u: R, l: R) -> Self {
+        let (u, l) = (u.pos(), l.pos());
+        let h = u + l;
+        let (h12, u12) = (h.pow12(), u.pow12());
+        Powers {
+            u,
+            l,
+            h,
+            h12,
+            h32: h * h12,
+            u32: u * u12,
+            u52: u * u * u12,
+        }
+    }
+
+    /// Granular mobility `M_l = (2/5)[H^{3/2}(3h_l − 2h_u) + 2h_u^{5/2}]`, so that
+    /// `Q_l = −M_l F(∂H/∂x)` (2.11). `M_l ≥ 0` with `M_l = O(h_l²)` as `h_l → 0`; the two
+    /// terms cancel there, so the rounded value is clamped at zero (a negative mobility would
+    /// push grains up the slope).
+    #[inline]
+    pub fn granular(&self) -> R {
+        let Powers { u, l, h32, u52, .. } = *self;
+        (h32 * (l.scale(3.0) - u.scale(2.0)) + u52.scale(2.0))
+            .scale(0.4)
+            .pos()
+    }
+
+    /// `∂M_l/∂h_l = (2/5)[(3/2)H^{1/2}(3h_l − 2h_u) + 3H^{3/2}]`.
+    #[inline]
+    pub fn granular_dl(&self) -> R {
+        let Powers { u, l, h12, h32, .. } = *self;
+        (h12 * (l.scale(3.0) - u.scale(2.0)).scale(1.5) + h32.scale(3.0)).scale(0.4)
+    }
+
+    /// `∂M_l/∂h_u = (2/5)[(3/2)H^{1/2}(3h_l − 2h_u) − 2H^{3/2} + 5h_u^{3/2}]` (≥ 0: more
+    /// liquid loads the grains more), the coupling of the granular flux to the liquid layer.
+    #[inline]
+    pub fn granular_du(&self) -> R {
+        let Powers {
+            u,
+            l,
+            h12,
+            h32,
+            u32,
+            ..
+        } = *self;
+        (h12 * (l.scale(3.0) - u.scale(2.0)).scale(1.5) - h32.scale(2.0) + u32.scale(5.0))
+            .scale(0.4)
+    }
+
+    /// Mobility of the liquid dragged by the yielded grains, `M_g = 2[H^{3/2}h_u − h_u^{5/2}]`,
+    /// so that `Q_u = −M_g F(∂H/∂x) − α h_u³ ∂H/∂x` (2.12). Evaluated as
+    /// `2 h_u h_l (H² + H h_u + h_u²) / (H^{3/2} + h_u^{3/2})`, the same quantity without the
+    /// cancellation of `H^{3/2} − h_u^{3/2}` on a thin bed: exactly zero at `h_l = 0`.
+    #[inline]
+    pub fn dragged(&self) -> R {
+        let Powers {
+            u, l, h, h32, u32, ..
+        } = *self;
+        let den = h32 + u32;
+        if den.re() <= 0.0 {
+            return R::cst(0.0);
+        }
+        (u * l * (h * h + h * u + u * u) * den.recip()).scale(2.0)
+    }
+
+    /// `∂M_g/∂h_u = 2[(3/2)H^{1/2}h_u + H^{3/2} − (5/2)h_u^{3/2}]`.
+    #[inline]
+    pub fn dragged_du(&self) -> R {
+        let Powers {
+            u, h12, h32, u32, ..
+        } = *self;
+        (h12 * u.scale(1.5) + h32 - u32.scale(2.5)).scale(2.0)
+    }
+
+    /// `∂M_g/∂h_l = 3H^{1/2}h_u` (≥ 0), the coupling of the dragged liquid flux to the bed.
+    #[inline]
+    pub fn dragged_dl(&self) -> R {
+        (self.h12 * self.u).scale(3.0)
+    }
+
+    /// Viscous mobility of the liquid, `h_u³` (times α in the flux).
+    #[inline]
+    pub fn viscous(&self) -> R {
+        self.u * self.u * self.u
+    }
+
+    /// `h_u` clamped at zero.
+    #[inline]
+    pub fn u(&self) -> R {
+        self.u
+    }
+}
+
+/// [`Powers::granular`] of one state.
 #[inline]
 pub fn granular_mobility<R: Real>(u: R, l: R) -> R {
-    let (u, l) = (u.pos(), l.pos());
-    ((u + l).pow32() * (l.scale(3.0) - u.scale(2.0)) + u.pow52().scale(2.0))
-        .scale(0.4)
-        .pos()
+    Powers::new(u, l).granular()
 }
 
-/// `∂M_l/∂h_l = (2/5)[(3/2)H^{1/2}(3h_l − 2h_u) + 3H^{3/2}]`.
+/// [`Powers::granular_dl`] of one state.
 #[inline]
 pub fn granular_mobility_dl<R: Real>(u: R, l: R) -> R {
-    let (u, l) = (u.pos(), l.pos());
-    let h = u + l;
-    (h.pow12() * (l.scale(3.0) - u.scale(2.0)).scale(1.5) + h.pow32().scale(3.0)).scale(0.4)
+    Powers::new(u, l).granular_dl()
 }
 
-/// `∂M_l/∂h_u = (2/5)[(3/2)H^{1/2}(3h_l − 2h_u) − 2H^{3/2} + 5h_u^{3/2}]` (≥ 0: more liquid
-/// loads the grains more), the coupling of the granular flux to the liquid layer.
+/// [`Powers::granular_du`] of one state.
 #[inline]
 pub fn granular_mobility_du<R: Real>(u: R, l: R) -> R {
-    let (u, l) = (u.pos(), l.pos());
-    let h = u + l;
-    (h.pow12() * (l.scale(3.0) - u.scale(2.0)).scale(1.5) - h.pow32().scale(2.0)
-        + u.pow32().scale(5.0))
-    .scale(0.4)
+    Powers::new(u, l).granular_du()
 }
 
-/// Mobility of the liquid dragged by the yielded grains, `M_g = 2[H^{3/2}h_u − h_u^{5/2}]`,
-/// so that `Q_u = −M_g F(∂H/∂x) − α h_u³ ∂H/∂x` (2.12).
-///
-/// Evaluated as `2 h_u h_l (H² + H h_u + h_u²) / (H^{3/2} + h_u^{3/2})`, the same quantity
-/// without the cancellation of `H^{3/2} − h_u^{3/2}` on a thin bed: exactly zero at `h_l = 0`.
+/// [`Powers::dragged`] of one state.
 #[inline]
 pub fn dragged_mobility<R: Real>(u: R, l: R) -> R {
-    let (u, l) = (u.pos(), l.pos());
-    let h = u + l;
-    let den = h.pow32() + u.pow32();
-    if den.re() <= 0.0 {
-        return R::cst(0.0);
-    }
-    (u * l * (h * h + h * u + u * u) * den.recip()).scale(2.0)
+    Powers::new(u, l).dragged()
 }
 
-/// `∂M_g/∂h_u = 2[(3/2)H^{1/2}h_u + H^{3/2} − (5/2)h_u^{3/2}]`.
+/// [`Powers::dragged_du`] of one state.
 #[inline]
 pub fn dragged_mobility_du<R: Real>(u: R, l: R) -> R {
-    let (u, l) = (u.pos(), l.pos());
-    let h = u + l;
-    (h.pow12() * u.scale(1.5) + h.pow32() - u.pow32().scale(2.5)).scale(2.0)
+    Powers::new(u, l).dragged_du()
 }
 
-/// `∂M_g/∂h_l = 3H^{1/2}h_u` (≥ 0), the coupling of the dragged liquid flux to the bed.
+/// [`Powers::dragged_dl`] of one state.
 #[inline]
 pub fn dragged_mobility_dl<R: Real>(u: R, l: R) -> R {
-    let (u, l) = (u.pos(), l.pos());
-    ((u + l).pow12() * u).scale(3.0)
+    Powers::new(u, l).dragged_dl()
 }
 
-/// Viscous mobility of the liquid, `h_u³` (times α in the flux).
+/// [`Powers::viscous`] of one state (`h_u³`).
 #[inline]
 pub fn viscous_mobility<R: Real>(u: R) -> R {
-    let u = u.pos();
-    u * u * u
+    Powers::new(u, R::cst(0.0)).viscous()
 }
 
 #[cfg(test)]
