@@ -21,7 +21,7 @@ pub const LOCAL: usize = 9;
 pub type Grad = [f64; LOCAL];
 
 /// Slot of node `k` (0 … 4) in a [`Grad`].
-const fn node(k: usize) -> usize {
+pub const fn node(k: usize) -> usize {
     4 + k
 }
 

@@ -46,7 +46,7 @@
 //! `Dual<13>` throughout, the Jacobian cost a third more. The pattern is a band of ±8.
 
 pub use crate::model::mesh_layout::{MeshLayout, NodeKind};
-use crate::model::moving_faces::{WindowGeometry, LOCAL};
+use crate::model::moving_faces::{node, WindowGeometry, LOCAL};
 use crate::model::physics::flux::{kt_flux, FaceStates, FluxParams, STENCIL};
 use crate::model::physics::real::{Dual, Real};
 use crate::model::two_layer::GenericRhs;
@@ -531,7 +531,7 @@ impl MovingMeshModel {
                 }
             }
             for k in 1..=3 {
-                local[0][LOCAL - 5 + k] += g[4 + k];
+                local[0][node(k)] += g[4 + k];
             }
             for (k, &c) in cells.iter().enumerate() {
                 row[slot(PER_CELL * c)] += local[0][k];
@@ -539,8 +539,7 @@ impl MovingMeshModel {
             }
             for (k, ns) in node_slot.iter().enumerate() {
                 if let Some((sl, sg)) = *ns {
-                    let j = LOCAL - 5 + k;
-                    row[sl] += sg * (local[0][j] + local[1][j]);
+                    row[sl] += sg * (local[0][node(k)] + local[1][node(k)]);
                 }
             }
         }
