@@ -1,13 +1,15 @@
 //! A moving-mesh node's face states with their partial derivatives written out by hand.
 //!
 //! The face states at node `i` ([`FaceStates::nonuniform`] of the cell averages `q Δ_ref / Δ`)
-//! are functions of the 13 unknowns of the node's window. Differentiated on `Dual<13>` they
-//! were most of the Jacobian's time: a 112-byte dual per intermediate, moved through the stack
-//! at every operation. But each layer's states depend only on that layer's four contents and
-//! the five nodes, and their chain rule is a few lines: here it is written out on 9-wide
-//! gradients, with the values computed by exactly the operations of the generic path (so
-//! every branch — the limiter's — is the one the right-hand side takes). The unit tests check
-//! the partials against the generic formula on duals.
+//! are functions of the 13 unknowns of the node's window, so on duals the whole node ran on
+//! `Dual<13>` (112 bytes per intermediate). But each layer's states depend only on that
+//! layer's four contents and the five nodes, and their chain rule is a few lines: here it is
+//! written out on 9-wide gradients, with the values computed by exactly the operations of the
+//! generic path (so every branch — the limiter's — is the one the right-hand side takes), and
+//! the rest of the node runs on `Dual<8>` over the states (BENCHMARKS.md "Session 10": with
+//! the flux already narrowed this alone saved little; with the scatter and the mobilities,
+//! the Jacobian became a third cheaper). The unit tests check the partials against the
+//! generic formula on duals.
 //!
 //! [`FaceStates::nonuniform`]: crate::model::physics::flux::FaceStates::nonuniform
 
