@@ -210,7 +210,7 @@ impl Kernel<5, 2> for KtKernel<'_> {
 }
 
 /// The Kurganov–Tadmor flux from the two sides' terms ([`SideKernel`]).
-#[inline]
+#[inline(always)]
 fn kt_flux_of_states<R: Real>(p: &FluxParams, st: &FaceStates<R>) -> (R, R) {
     let half = |x: R| x.scale(0.5);
     let FaceStates { um, lm, up, lp, s } = *st;

@@ -67,7 +67,7 @@ pub struct Powers<R> {
 }
 
 impl<R: Real> Powers<R> {
-    #[inline]
+    #[inline(always)]
     pub fn new(u: R, l: R) -> Self {
         let (u, l) = (u.pos(), l.pos());
         let h = u + l;
@@ -87,7 +87,7 @@ impl<R: Real> Powers<R> {
     /// `Q_l = −M_l F(∂H/∂x)` (2.11). `M_l ≥ 0` with `M_l = O(h_l²)` as `h_l → 0`; the two
     /// terms cancel there, so the rounded value is clamped at zero (a negative mobility would
     /// push grains up the slope).
-    #[inline]
+    #[inline(always)]
     pub fn granular(&self) -> R {
         let Powers { u, l, h32, u52, .. } = *self;
         (h32 * (l.scale(3.0) - u.scale(2.0)) + u52.scale(2.0))
@@ -96,7 +96,7 @@ impl<R: Real> Powers<R> {
     }
 
     /// `∂M_l/∂h_l = (2/5)[(3/2)H^{1/2}(3h_l − 2h_u) + 3H^{3/2}]`.
-    #[inline]
+    #[inline(always)]
     pub fn granular_dl(&self) -> R {
         let Powers { u, l, h12, h32, .. } = *self;
         (h12 * (l.scale(3.0) - u.scale(2.0)).scale(1.5) + h32.scale(3.0)).scale(0.4)
@@ -104,7 +104,7 @@ impl<R: Real> Powers<R> {
 
     /// `∂M_l/∂h_u = (2/5)[(3/2)H^{1/2}(3h_l − 2h_u) − 2H^{3/2} + 5h_u^{3/2}]` (≥ 0: more
     /// liquid loads the grains more), the coupling of the granular flux to the liquid layer.
-    #[inline]
+    #[inline(always)]
     pub fn granular_du(&self) -> R {
         let Powers {
             u,
@@ -122,7 +122,7 @@ impl<R: Real> Powers<R> {
     /// so that `Q_u = −M_g F(∂H/∂x) − α h_u³ ∂H/∂x` (2.12). Evaluated as
     /// `2 h_u h_l (H² + H h_u + h_u²) / (H^{3/2} + h_u^{3/2})`, the same quantity without the
     /// cancellation of `H^{3/2} − h_u^{3/2}` on a thin bed: exactly zero at `h_l = 0`.
-    #[inline]
+    #[inline(always)]
     pub fn dragged(&self) -> R {
         let Powers {
             u, l, h, h32, u32, ..
@@ -135,7 +135,7 @@ impl<R: Real> Powers<R> {
     }
 
     /// `∂M_g/∂h_u = 2[(3/2)H^{1/2}h_u + H^{3/2} − (5/2)h_u^{3/2}]`.
-    #[inline]
+    #[inline(always)]
     pub fn dragged_du(&self) -> R {
         let Powers {
             u, h12, h32, u32, ..
@@ -144,19 +144,19 @@ impl<R: Real> Powers<R> {
     }
 
     /// `∂M_g/∂h_l = 3H^{1/2}h_u` (≥ 0), the coupling of the dragged liquid flux to the bed.
-    #[inline]
+    #[inline(always)]
     pub fn dragged_dl(&self) -> R {
         (self.h12 * self.u).scale(3.0)
     }
 
     /// Viscous mobility of the liquid, `h_u³` (times α in the flux).
-    #[inline]
+    #[inline(always)]
     pub fn viscous(&self) -> R {
         self.u * self.u * self.u
     }
 
     /// `h_u` clamped at zero.
-    #[inline]
+    #[inline(always)]
     pub fn u(&self) -> R {
         self.u
     }
