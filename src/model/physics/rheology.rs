@@ -162,48 +162,6 @@ impl<R: Real> Powers<R> {
     }
 }
 
-/// [`Powers::granular`] of one state.
-#[inline]
-pub fn granular_mobility<R: Real>(u: R, l: R) -> R {
-    Powers::new(u, l).granular()
-}
-
-/// [`Powers::granular_dl`] of one state.
-#[inline]
-pub fn granular_mobility_dl<R: Real>(u: R, l: R) -> R {
-    Powers::new(u, l).granular_dl()
-}
-
-/// [`Powers::granular_du`] of one state.
-#[inline]
-pub fn granular_mobility_du<R: Real>(u: R, l: R) -> R {
-    Powers::new(u, l).granular_du()
-}
-
-/// [`Powers::dragged`] of one state.
-#[inline]
-pub fn dragged_mobility<R: Real>(u: R, l: R) -> R {
-    Powers::new(u, l).dragged()
-}
-
-/// [`Powers::dragged_du`] of one state.
-#[inline]
-pub fn dragged_mobility_du<R: Real>(u: R, l: R) -> R {
-    Powers::new(u, l).dragged_du()
-}
-
-/// [`Powers::dragged_dl`] of one state.
-#[inline]
-pub fn dragged_mobility_dl<R: Real>(u: R, l: R) -> R {
-    Powers::new(u, l).dragged_dl()
-}
-
-/// [`Powers::viscous`] of one state (`h_u³`).
-#[inline]
-pub fn viscous_mobility<R: Real>(u: R) -> R {
-    Powers::new(u, R::cst(0.0)).viscous()
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -249,14 +207,14 @@ mod tests {
     #[test]
     fn mobility_derivatives_match_finite_differences() {
         for &(u, l) in &[(0.5, 1.0), (1e-5, 1.2), (1.3, 0.2), (0.7, 0.7)] {
-            let dl = granular_mobility_dl(u, l);
-            assert!((dl - fd(|l| granular_mobility(u, l), l)).abs() < 1e-6 * (1.0 + dl.abs()));
-            let du = dragged_mobility_du(u, l);
-            assert!((du - fd(|u| dragged_mobility(u, l), u)).abs() < 1e-6 * (1.0 + du.abs()));
-            let lu = granular_mobility_du(u, l);
-            assert!((lu - fd(|u| granular_mobility(u, l), u)).abs() < 1e-6 * (1.0 + lu.abs()));
-            let gl = dragged_mobility_dl(u, l);
-            assert!((gl - fd(|l| dragged_mobility(u, l), l)).abs() < 1e-6 * (1.0 + gl.abs()));
+            let dl = Powers::new(u, l).granular_dl();
+            assert!((dl - fd(|l| Powers::new(u, l).granular(), l)).abs() < 1e-6 * (1.0 + dl.abs()));
+            let du = Powers::new(u, l).dragged_du();
+            assert!((du - fd(|u| Powers::new(u, l).dragged(), u)).abs() < 1e-6 * (1.0 + du.abs()));
+            let lu = Powers::new(u, l).granular_du();
+            assert!((lu - fd(|u| Powers::new(u, l).granular(), u)).abs() < 1e-6 * (1.0 + lu.abs()));
+            let gl = Powers::new(u, l).dragged_dl();
+            assert!((gl - fd(|l| Powers::new(u, l).dragged(), l)).abs() < 1e-6 * (1.0 + gl.abs()));
         }
         let f = YieldFunction {
             mu_s: 0.25,
@@ -276,11 +234,11 @@ mod tests {
     fn mobilities_are_non_negative() {
         for &u in &[0.0, 1e-5, 0.1, 1.0, 3.0] {
             for &l in &[0.0, 1e-3, 0.5, 1.0, 2.0] {
-                assert!(granular_mobility(u, l) >= -1e-15, "u={u} l={l}");
-                assert!(dragged_mobility(u, l) >= -1e-15, "u={u} l={l}");
+                assert!(Powers::new(u, l).granular() >= -1e-15, "u={u} l={l}");
+                assert!(Powers::new(u, l).dragged() >= -1e-15, "u={u} l={l}");
                 // the couplings too: the flux Jacobian's off-diagonal product is ≥ 0
-                assert!(granular_mobility_du(u, l) >= -1e-15, "u={u} l={l}");
-                assert!(dragged_mobility_dl(u, l) >= 0.0, "u={u} l={l}");
+                assert!(Powers::new(u, l).granular_du() >= -1e-15, "u={u} l={l}");
+                assert!(Powers::new(u, l).dragged_dl() >= 0.0, "u={u} l={l}");
             }
         }
     }
