@@ -232,61 +232,95 @@ impl BandedLu {
     }
 
     fn solve_slice(&self, b: &mut [f64], transpose: bool) {
+        if !transpose {
+            // fixed-length inner loops for the bandwidths levee's models have, as in
+            // `factor_from` (the solves were 14 % of the default scene's run, perf)
+            return match (self.kl, self.ku) {
+                (8, 8) => self.solve_with::<8, 16>(b),
+                (5, 5) => self.solve_with::<5, 10>(b),
+                _ => self.solve_with::<0, 0>(b),
+            };
+        }
         let (n, kl, ku) = (self.n, self.kl, self.ku);
         let kv = kl + ku;
         let ld = self.ldab();
         let ab = &self.ab[..];
-        if !transpose {
-            // L: forward, with the row interchanges
-            for j in 0..n.saturating_sub(1) {
+        // transpose: Uᵀ forward, then Lᵀ backward with the interchanges
+        for j in 0..n {
+            let col = j * ld + kv;
+            let lo = j.saturating_sub(kv);
+            let s: f64 = b[lo..j]
+                .iter()
+                .zip(&ab[col - (j - lo)..col])
+                .map(|(x, u)| x * u)
+                .sum();
+            b[j] = (b[j] - s) / ab[col];
+        }
+        for j in (0..n.saturating_sub(1)).rev() {
+            let km = kl.min(n - 1 - j);
+            let col = j * ld + kv;
+            let s: f64 = b[j + 1..=j + km]
+                .iter()
+                .zip(&ab[col + 1..=col + km])
+                .map(|(x, l)| x * l)
+                .sum();
+            b[j] -= s;
+            let l = self.ipiv[j];
+            if l != j {
+                b.swap(l, j);
+            }
+        }
+    }
+
+    /// `A x = b` in place (`dgbtrs`, no transpose): `L` forward with the row interchanges,
+    /// then `U` backward, column by column (each column's part is contiguous). `K = kl` and
+    /// `KV = kl + ku` (or 0 for any) fix the inner loops' lengths wherever a column is full.
+    #[inline(always)]
+    fn solve_with<const K: usize, const KV: usize>(&self, b: &mut [f64]) {
+        let (n, kl, ku) = (self.n, self.kl, self.ku);
+        let kv = kl + ku;
+        let ld = self.ldab();
+        let ab = &self.ab[..];
+        for j in 0..n.saturating_sub(1) {
+            let l = self.ipiv[j];
+            if l != j {
+                b.swap(l, j);
+            }
+            let bj = b[j];
+            if bj == 0.0 {
+                continue;
+            }
+            let col = j * ld + kv;
+            if K > 0 && j + K < n {
+                let t: &mut [f64; K] = (&mut b[j + 1..j + 1 + K]).try_into().unwrap();
+                let s: &[f64; K] = (&ab[col + 1..col + 1 + K]).try_into().unwrap();
+                for k in 0..K {
+                    t[k] -= s[k] * bj;
+                }
+            } else {
                 let km = kl.min(n - 1 - j);
-                let l = self.ipiv[j];
-                if l != j {
-                    b.swap(l, j);
-                }
-                let bj = b[j];
-                if bj != 0.0 {
-                    let col = j * ld + kv;
-                    for (t, s) in b[j + 1..=j + km].iter_mut().zip(&ab[col + 1..=col + km]) {
-                        *t -= s * bj;
-                    }
+                for (t, s) in b[j + 1..=j + km].iter_mut().zip(&ab[col + 1..=col + km]) {
+                    *t -= s * bj;
                 }
             }
-            // U: backward, column j's part above the diagonal is contiguous
-            for j in (0..n).rev() {
-                let col = j * ld + kv;
-                b[j] /= ab[col];
-                let bj = b[j];
-                if bj != 0.0 {
-                    let lo = j.saturating_sub(kv);
-                    for (t, s) in b[lo..j].iter_mut().zip(&ab[col - (j - lo)..col]) {
-                        *t -= s * bj;
-                    }
-                }
+        }
+        for j in (0..n).rev() {
+            let col = j * ld + kv;
+            b[j] /= ab[col];
+            let bj = b[j];
+            if bj == 0.0 {
+                continue;
             }
-        } else {
-            for j in 0..n {
-                let col = j * ld + kv;
+            if KV > 0 && j >= KV {
+                let t: &mut [f64; KV] = (&mut b[j - KV..j]).try_into().unwrap();
+                let s: &[f64; KV] = (&ab[col - KV..col]).try_into().unwrap();
+                for k in 0..KV {
+                    t[k] -= s[k] * bj;
+                }
+            } else {
                 let lo = j.saturating_sub(kv);
-                let s: f64 = b[lo..j]
-                    .iter()
-                    .zip(&ab[col - (j - lo)..col])
-                    .map(|(x, u)| x * u)
-                    .sum();
-                b[j] = (b[j] - s) / ab[col];
-            }
-            for j in (0..n.saturating_sub(1)).rev() {
-                let km = kl.min(n - 1 - j);
-                let col = j * ld + kv;
-                let s: f64 = b[j + 1..=j + km]
-                    .iter()
-                    .zip(&ab[col + 1..=col + km])
-                    .map(|(x, l)| x * l)
-                    .sum();
-                b[j] -= s;
-                let l = self.ipiv[j];
-                if l != j {
-                    b.swap(l, j);
+                for (t, s) in b[lo..j].iter_mut().zip(&ab[col - (j - lo)..col]) {
+                    *t -= s * bj;
                 }
             }
         }
