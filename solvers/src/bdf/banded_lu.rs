@@ -232,20 +232,24 @@ impl BandedLu {
     }
 
     fn solve_slice(&self, b: &mut [f64], transpose: bool) {
-        if !transpose {
-            // fixed-length inner loops for the bandwidths levee's models have, as in
-            // `factor_from` (the solves were 14 % of the default scene's run, perf)
-            return match (self.kl, self.ku) {
-                (8, 8) => self.solve_with::<8, 16>(b),
-                (5, 5) => self.solve_with::<5, 10>(b),
-                _ => self.solve_with::<0, 0>(b),
-            };
+        if transpose {
+            return self.solve_transposed(b);
         }
+        // fixed-length inner loops for the bandwidths levee's models have, as in
+        // `factor_from` (the solves were 14 % of the default scene's run, perf)
+        match (self.kl, self.ku) {
+            (8, 8) => self.solve_with::<8, 16>(b),
+            (5, 5) => self.solve_with::<5, 10>(b),
+            _ => self.solve_with::<0, 0>(b),
+        }
+    }
+
+    /// `Aᵀ x = b` in place: `Uᵀ` forward, then `Lᵀ` backward with the interchanges.
+    fn solve_transposed(&self, b: &mut [f64]) {
         let (n, kl, ku) = (self.n, self.kl, self.ku);
         let kv = kl + ku;
         let ld = self.ldab();
         let ab = &self.ab[..];
-        // transpose: Uᵀ forward, then Lᵀ backward with the interchanges
         for j in 0..n {
             let col = j * ld + kv;
             let lo = j.saturating_sub(kv);
@@ -673,6 +677,30 @@ mod tests {
         // nearly every column, the threshold only the tiny one and those it disturbs
         assert!(swaps[0] > n / 2, "{swaps:?}");
         assert!(swaps[1] < swaps[0] / 4, "{swaps:?}");
+    }
+
+    /// The solves with fixed-length loops give, bit for bit, what the general loops give.
+    #[test]
+    fn specialised_solves_are_the_general_ones() {
+        for (kl, ku) in [(5usize, 5usize), (8, 8)] {
+            let n = 60;
+            let (pat, vals) = random_band(n, kl, ku, 3);
+            let mut lu = BandedLu::for_pattern(&pat).with_pivot_threshold(1e-3);
+            lu.factor_values(&pat, &vals).unwrap();
+            let b: Vec<f64> = (0..n).map(|i| (i as f64 * 0.71).cos()).collect();
+            let (mut fast, mut general) = (b.clone(), b.clone());
+            lu.solve_slice(&mut fast, false);
+            lu.solve_with::<0, 0>(&mut general);
+            assert!(
+                fast.iter()
+                    .zip(&general)
+                    .all(|(a, g)| a.to_bits() == g.to_bits()),
+                "({kl}, {ku})"
+            );
+            let mut x = vec![0.0; n];
+            pat.mul(&vals, &fast, &mut x);
+            assert!(max_difference(&x, &b) < 1e-9, "({kl}, {ku}): residual");
+        }
     }
 
     #[test]
