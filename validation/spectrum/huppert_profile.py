@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Write huppert.csv: Huppert's (1982) similarity profile at t0 = 1 (V = 1, alpha = 1), the
-exact solution of validation/REPORT.md section 1, as a `deposit.profile` for the figure-2
+exact solution of validation/REPORT.md section 1 (the formula of src/validation/huppert.rs), as a `deposit.profile` for the figure-2
 scene (BENCHMARKS.md "Session 11": a rigid-bed current without the triangle's waiting time).
 
     python3 huppert_profile.py [OUT.csv]
