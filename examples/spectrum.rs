@@ -7,44 +7,20 @@
 //!
 //! `cargo run --release --example spectrum -- [SCENE.toml] [--set k=v]...` (a dense
 //! eigendecomposition: keep the unknowns ≲ 3 000).
+mod common;
+
 use faer::Mat;
 use levee::run::Setup;
-use levee::scene::Scene;
-use levee_solvers::{Observer, OdeSystem, Statistics};
-use std::ops::ControlFlow;
-
-struct Quiet;
-impl Observer for Quiet {
-    fn output(&mut self, _t: f64, _y: &[f64]) -> Result<(), String> {
-        Ok(())
-    }
-    fn step(&mut self, _t: f64, _h: f64, _y: &[f64], _s: &Statistics) -> ControlFlow<()> {
-        ControlFlow::Continue(())
-    }
-}
+use levee_solvers::{NullObserver, OdeSystem};
 
 fn main() {
-    let mut sets = Vec::new();
-    let mut path = None;
-    let mut args = std::env::args().skip(1);
-    while let Some(a) = args.next() {
-        if a == "--set" {
-            sets.push(args.next().expect("--set needs key=value"));
-        } else {
-            path = Some(a);
-        }
-    }
-    let scene = match path {
-        Some(p) => Scene::from_file(std::path::Path::new(&p), &sets),
-        None => Scene::from_toml_str("", &sets),
-    }
-    .unwrap_or_else(|e| panic!("{e}"));
+    let scene = common::scene_from_args();
     let setup = Setup::new(&scene).unwrap_or_else(|e| panic!("{e}"));
     let m = setup
         .moving
         .as_ref()
         .expect("the spectrum is of the moving mesh's Jacobian");
-    let out = setup.integrate(&scene, &[], &mut Quiet);
+    let out = setup.integrate(&scene, &[], &mut NullObserver);
     assert!(out.status.is_completed(), "{}", out.status);
     let y = &out.y;
     let n = y.len();

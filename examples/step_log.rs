@@ -1,7 +1,8 @@
 //! Steps per decade of time for a scene (diagnosing where a run's steps go).
 //! `cargo run --release --example step_log -- SCENE.toml [--set k=v]...`
+mod common;
+
 use levee::run::Setup;
-use levee::scene::Scene;
 use levee_solvers::{Observer, Statistics};
 use std::ops::ControlFlow;
 
@@ -27,21 +28,7 @@ impl Observer for Log {
 }
 
 fn main() {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    let mut sets = Vec::new();
-    let mut path = None;
-    let mut it = args.iter();
-    while let Some(a) = it.next() {
-        if a == "--set" {
-            sets.push(it.next().unwrap().clone());
-        } else {
-            path = Some(a.clone());
-        }
-    }
-    let scene = match path {
-        Some(p) => Scene::from_file(std::path::Path::new(&p), &sets).unwrap(),
-        None => Scene::from_toml_str("", &sets).unwrap(),
-    };
+    let scene = common::scene_from_args();
     let setup = Setup::new(&scene).unwrap();
     let mut log = Log(Vec::new(), Vec::new(), 1e-6);
     let out = setup.integrate(&scene, &[], &mut log);
