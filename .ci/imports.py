@@ -1,8 +1,14 @@
 #!/usr/bin/env python3
-"""Module import graph of levee's src/ from `crate::` paths; prints cycles between files and
-between top-level layers. Exit 1 if any cycle exists. Usage: .ci/imports.py [--layers]"""
+"""Module import graph of levee's src/ from `crate::` and `super::` paths, checked against the
+layer table of ARCHITECTURE.md (its "may import" column): prints every import between layers
+that the table does not allow, and every cycle between files and between layers. Exit 1 if
+there is any. Usage: .ci/imports.py [--layers] [-v] [--src DIR] [--table FILE]"""
 import os, re, sys
-root = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "src")
+here = os.path.dirname(os.path.abspath(__file__))
+def arg(flag, default):
+    return sys.argv[sys.argv.index(flag) + 1] if flag in sys.argv else default
+root = arg("--src", os.path.join(here, "..", "src"))
+table = arg("--table", os.path.join(here, "..", "ARCHITECTURE.md"))
 files = {}
 for d, _, fs in os.walk(root):
     for f in fs:
@@ -77,6 +83,23 @@ if "--layers" in sys.argv or "-v" in sys.argv:
     for l in sorted(lg): print(f"{l:12} -> {', '.join(sorted(lg[l]))}")
 if "-v" in sys.argv:
     for m in sorted(edges): print(f"  {m:30} -> {', '.join(sorted(edges[m]))}")
+# the table: rows "| `layer/` | owns | may import |", the last cell's backticked names
+allowed = {}
+for line in open(table, encoding="utf-8"):
+    cells = [c.strip() for c in line.strip().strip("|").split("|")]
+    m = re.fullmatch(r"`([a-z_]+)/`", cells[0]) if len(cells) == 3 else None
+    if m:
+        allowed[m.group(1)] = set(re.findall(r"`([a-z_]+)`", cells[2]))
+denied = []
+for m in sorted(edges):
+    if layer(m) not in allowed:
+        denied.append(f"{m}: layer `{layer(m)}/` has no row in {os.path.basename(table)}")
+        continue
+    for t in sorted(edges[m]):
+        if layer(t) != layer(m) and layer(t) not in allowed[layer(m)]:
+            denied.append(f"{m} imports {t}: `{layer(m)}/` may import only "
+                          + (", ".join(sorted(allowed[layer(m)])) or "nothing of levee"))
+for d in denied: print("not allowed:", d)
 for c in bad: print("file cycle:", " <-> ".join(c))
 for c in lbad: print("layer cycle:", " <-> ".join(c))
-sys.exit(1 if bad or lbad else 0)
+sys.exit(1 if bad or lbad or denied else 0)

@@ -1,4 +1,4 @@
-//! Solver levers of BENCHMARKS.md: the same scene through BDF variants, printing steps,
+//! Solver levers (ARCHITECTURE.md, "Design notes"): the same scene through BDF variants, printing steps,
 //! rejections, Newton iterations and failures, LU count, Jacobians and wall time.
 //!
 //! `cargo run --release --example levers -- [SECTION.KEY=VALUE ...]` (scene overrides of the
@@ -23,7 +23,7 @@ fn main() {
         eprintln!("{e}");
         std::process::exit(2)
     });
-    setup.model.flux.limiter = match std::env::var("LIMITER").as_deref() {
+    setup.discretisation.flux_mut().limiter = match std::env::var("LIMITER").as_deref() {
         Ok("van_albada") => Limiter::VanAlbada,
         Ok("none") => Limiter::None,
         _ => Limiter::Minmod,
@@ -69,7 +69,7 @@ fn main() {
     for (name, s) in variants {
         let out = Bdf::new(s).integrate(
             &Problem {
-                system: &setup.model,
+                system: setup.system(),
                 y0: &y0,
                 t0: 0.0,
                 t_end: scene.t_end,

@@ -3,7 +3,7 @@
 //! leaves out the sector of half-angle 86°, 73°, 52° about the negative real axis), and what
 //! the largest of them move — the contents of both layers, the nodes, and whether the two
 //! layers move together or against each other (a perturbation with `δh_u = −δh_l` leaves the
-//! free surface, and so the liquid's diffusion, unchanged). BENCHMARKS.md "Session 11".
+//! free surface, and so the liquid's diffusion, unchanged). docs/results.md, "Rigid bed: why the steps grow with N".
 //!
 //! `cargo run --release --example spectrum -- [SCENE.toml] [--set k=v]...` (a dense
 //! eigendecomposition: keep the unknowns ≲ 3 000).
@@ -17,8 +17,8 @@ fn main() {
     let scene = common::scene_from_args();
     let setup = Setup::new(&scene).unwrap_or_else(|e| panic!("{e}"));
     let m = setup
-        .moving
-        .as_ref()
+        .discretisation
+        .moving()
         .expect("the spectrum is of the moving mesh's Jacobian");
     let out = setup.integrate(&scene, &[], &mut NullObserver);
     assert!(out.status.is_completed(), "{}", out.status);

@@ -38,9 +38,15 @@ fn main() {
     );
     for (t, y) in &log.1 {
         if let Some(x) = setup.mesh_nodes(y) {
-            let k = *setup.moving.as_ref().unwrap().knots().last().unwrap();
+            let k = *setup
+                .discretisation
+                .moving()
+                .unwrap()
+                .knots()
+                .last()
+                .unwrap();
             let full = setup.expand(y);
-            let (hu, _) = levee::model::TwoLayerModel::unpack(&full);
+            let (hu, _) = levee::model::UniformModel::unpack(&full);
             let ext = hu.iter().rposition(|&h| h > 1e-3).unwrap_or(0);
             let g = &setup.grid;
             println!("t {t:.2e}: knot x = {:.4}, widths behind/ahead {:.4} {:.4}, min width {:.2e}, h_u > 1e-3 up to x = {:.3}",

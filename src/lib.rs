@@ -4,9 +4,10 @@
 //! conservative finite volumes with Kurganov–Tadmor face states, with an analytic sparse
 //! Jacobian, advanced by diffsol's BDF (or RK4 for reference).
 //!
-//! Layers (see ARCHITECTURE.md): [`commands`] → [`run`] → [`scene`] / [`model`] →
-//! [`model::physics`]; `levee_solvers` holds the physics-free time integrators, [`output`] the
-//! HDF5 files, [`analysis`] the diagnostics and stages read off a solution.
+//! Layers (see ARCHITECTURE.md, whose table `.ci/imports.py` enforces): [`commands`] →
+//! [`validation`] → [`run`] → [`scene`] / [`analysis`] / [`output`] → [`model`] →
+//! [`model::physics`], with [`plot`] (drawing) importing nothing of levee; `levee_solvers`
+//! holds the physics-free time integrators.
 
 // Numerical kernels index several arrays in lock-step (LAPACK-style loops, stencils), and
 // `!(x > y)` is the deliberate NaN-rejecting form of range checks.
@@ -16,6 +17,7 @@ pub mod analysis;
 pub mod commands;
 pub mod model;
 pub mod output;
+pub mod plot;
 pub mod run;
 pub mod scene;
 pub mod validation;

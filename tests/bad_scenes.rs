@@ -1,4 +1,4 @@
-//! Issue 5: every malformed scene of `validation/bad-scenes/` is rejected by the real `levee`
+//! Every malformed scene of `validation/bad-scenes/` is rejected by the real `levee`
 //! binary before any computation — exit code 2, no panic, no output file, and a message that
 //! contains every `# expect:` line of the scene (the field and its allowed range).
 

@@ -1,4 +1,4 @@
-//! Issue 4: the diagnostics (volumes, levee front, yielded band), the domain-end warning, the
+//! The diagnostics (volumes, levee front, yielded band), the domain-end warning, the
 //! stage and physical attributes of a run file, and the plots.
 
 use levee::analysis::diagnostics::{edge_warning, DiagnosticParams, Diagnostics, DIAGNOSTICS};
@@ -189,7 +189,7 @@ fn run_file_has_diagnostics_warnings_and_plots() {
         bytes.len()
     );
 
-    // Issue 11: the animation has one frame per output row, each showing the liquid.
+    // The animation has one frame per output row, each showing the liquid.
     let gif_path = temp("run.gif");
     let rows = RunFile::open(&path).unwrap().times.len();
     let frames = levee::commands::animate::animate_run(&path, &gif_path, true).unwrap();

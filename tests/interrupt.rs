@@ -1,4 +1,4 @@
-//! Issue 5: SIGINT / SIGTERM during `levee run` (the real binary) leave the file flushed and
+//! SIGINT / SIGTERM during `levee run` (the real binary) leave the file flushed and
 //! closed with status `interrupted`, holding every output so far plus the latest full state
 //! (in `/final` and `/checkpoint`), and the CLI says why it stopped and how to go on.
 

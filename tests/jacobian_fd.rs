@@ -6,7 +6,7 @@
 use levee::model::grid::Grid;
 use levee::model::physics::flux::{FluxParams, LocalSpeed};
 use levee::model::physics::rheology::YieldFunction;
-use levee::model::TwoLayerModel;
+use levee::model::UniformModel;
 use levee::validation::jacobian::{jacobian_dd_error, jacobian_fd_error};
 use levee_solvers::OdeSystem;
 use rand::{Rng, SeedableRng};
@@ -14,7 +14,7 @@ use rand::{Rng, SeedableRng};
 /// Both local speeds of the KT flux: every check runs on each.
 const SPEEDS: [LocalSpeed; 2] = [LocalSpeed::PerLayer, LocalSpeed::Spectral];
 
-fn model(cells: usize, half_width: f64, mu_s: f64, alpha: f64, speed: LocalSpeed) -> TwoLayerModel {
+fn model(cells: usize, half_width: f64, mu_s: f64, alpha: f64, speed: LocalSpeed) -> UniformModel {
     model_delta(cells, half_width, mu_s, alpha, 1e-9, speed)
 }
 
@@ -25,8 +25,8 @@ fn model_delta(
     alpha: f64,
     delta: f64,
     local_speed: LocalSpeed,
-) -> TwoLayerModel {
-    TwoLayerModel::new(
+) -> UniformModel {
+    UniformModel::new(
         Grid::new(half_width, cells),
         FluxParams {
             yield_fn: YieldFunction { mu_s, delta },
@@ -38,7 +38,7 @@ fn model_delta(
     )
 }
 
-fn fd_column(m: &TwoLayerModel, y: &[f64], col: usize, h: f64) -> Vec<f64> {
+fn fd_column(m: &UniformModel, y: &[f64], col: usize, h: f64) -> Vec<f64> {
     let n = m.len();
     let (mut yp, mut ym) = (y.to_vec(), y.to_vec());
     yp[col] += h;
@@ -61,7 +61,7 @@ fn inf_norm(v: impl Iterator<Item = f64>) -> f64 {
 /// reported by `levee validate`): per entry the best over a ladder of steps of
 /// Richardson-extrapolated central differences, or one-sided ones at switching points.
 /// Also asserts agreement to 1e-9 with double-double central differences.
-fn check(m: &TwoLayerModel, y: &[f64]) -> (f64, usize) {
+fn check(m: &UniformModel, y: &[f64]) -> (f64, usize) {
     check_double_double(m, y);
     let (worst, kinked) = jacobian_fd_error(m, y);
     if worst > 1e-6 {
@@ -70,7 +70,7 @@ fn check(m: &TwoLayerModel, y: &[f64]) -> (f64, usize) {
     (worst, kinked)
 }
 
-fn check_double_double(m: &TwoLayerModel, y: &[f64]) {
+fn check_double_double(m: &UniformModel, y: &[f64]) {
     let e = jacobian_dd_error(m, y);
     assert!(e <= 1e-9, "double-double FD: worst relative error {e:e}");
 }
@@ -86,7 +86,7 @@ fn untie(y: &mut [f64], seed: u64) {
 }
 
 /// Pattern is a superset: entries outside it are exactly zero in finite differences.
-fn check_pattern(m: &TwoLayerModel, y: &[f64]) {
+fn check_pattern(m: &UniformModel, y: &[f64]) {
     let p = m.jacobian_pattern();
     for col in 0..m.len() {
         let f = fd_column(m, y, col, 1e-6);
@@ -241,8 +241,8 @@ fn rhs_conserves_each_layer() {
 }
 
 /// The axisymmetric model on `[0, R]`: annuli, area-weighted fluxes, the axis a zero-flux face.
-fn radial_model(cells: usize, radius: f64, mu_s: f64, alpha: f64, delta: f64) -> TwoLayerModel {
-    TwoLayerModel::new(
+fn radial_model(cells: usize, radius: f64, mu_s: f64, alpha: f64, delta: f64) -> UniformModel {
+    UniformModel::new(
         Grid::radial(radius, cells),
         FluxParams {
             yield_fn: YieldFunction { mu_s, delta },
@@ -307,7 +307,7 @@ fn radial_rhs_conserves_each_layer() {
     let y: Vec<f64> = (0..m.len()).map(|_| rng.random_range(0.0..1.0)).collect();
     let mut f = vec![0.0; m.len()];
     m.rhs_inplace(&y, &mut f);
-    let (fu, fl) = TwoLayerModel::unpack(&f);
+    let (fu, fl) = UniformModel::unpack(&f);
     let vol = |v: &[f64]| m.grid.integrate(v);
     let scale = m
         .grid

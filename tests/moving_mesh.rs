@@ -2,10 +2,10 @@
 //! uniform grid of the same number of cells (half-domain, mirror at x = 0).
 
 use levee::model::grid::Grid;
-use levee::model::moving_mesh::{MeshLayout, MovingMeshModel};
+use levee::model::moving::{MeshLayout, MovingMeshModel};
 use levee::model::physics::flux::{FluxParams, Limiter};
 use levee::model::physics::rheology::YieldFunction;
-use levee::model::TwoLayerModel;
+use levee::model::UniformModel;
 use levee::validation::huppert::Huppert;
 use levee_solvers::{Bdf, BdfSettings, Integrator, OdeSystem, Problem, Recorder};
 use rand::{Rng, SeedableRng};
@@ -80,11 +80,11 @@ fn errors(n: usize) -> (f64, u64, f64, u64) {
     // uniform grid on [0, X]
     let grid = Grid::new(X, 2 * n).right_half();
     let nodes: Vec<f64> = (0..=n).map(|k| k as f64 * grid.dx).collect();
-    let uni = TwoLayerModel::new(grid.clone(), flux(grid.dx));
+    let uni = UniformModel::new(grid.clone(), flux(grid.dx));
     let h0: Vec<f64> = averages(&ex, &nodes, T0).iter().map(|h| h + FILM).collect();
-    let y0 = TwoLayerModel::pack(&h0, &vec![1.0; n]);
+    let y0 = UniformModel::pack(&h0, &vec![1.0; n]);
     let (y, uni_steps) = solve(&uni, &y0);
-    let (h_u, _) = TwoLayerModel::unpack(&y);
+    let (h_u, _) = UniformModel::unpack(&y);
     let uni_err = l1_error(&ex, &nodes, &h_u);
     // moving mesh on [0, X] with the scene defaults, the knot at the exact front at t0
     let d = levee::scene::Domain::default();
@@ -152,7 +152,7 @@ fn moving_mesh_jacobian_at_states_of_a_run() {
         let mut rec = Recorder::default();
         let out = setup.integrate(&scene, &scene.output_times(), &mut rec);
         assert!(out.status.is_completed(), "{}", out.status);
-        let m = setup.moving.as_ref().unwrap();
+        let m = setup.discretisation.moving().unwrap();
         let every = (rec.states.len() / 4).max(1);
         let states = rec.states.iter().step_by(every).chain(std::iter::once(&y0));
         for (k, y) in states.enumerate() {
@@ -291,7 +291,7 @@ fn wide_domains_and_deposits_near_a_wall_get_a_moving_mesh() {
         set.push("domain.mesh=\"moving\"".into());
         let scene = levee::scene::Scene::from_toml_str("", &set).unwrap();
         let setup = levee::run::Setup::new(&scene).unwrap_or_else(|e| panic!("{set:?}: {e}"));
-        assert!(setup.moving.is_some(), "{set:?}");
+        assert!(setup.discretisation.moving().is_some(), "{set:?}");
     }
 }
 
@@ -344,7 +344,7 @@ fn a_fast_front_does_not_tangle_the_mesh() {
     .collect();
     let scene = levee::scene::Scene::from_toml_str("", &set).unwrap();
     let setup = Setup::new(&scene).unwrap();
-    let m = setup.moving.as_ref().unwrap();
+    let m = setup.discretisation.moving().unwrap();
     let mut obs = Squeeze {
         model: m,
         knot: m.knots()[0],

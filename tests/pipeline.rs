@@ -30,7 +30,7 @@ fn temp(name: &str) -> std::path::PathBuf {
     std::env::temp_dir().join(format!("levee-test-{}-{name}.h5", std::process::id()))
 }
 
-/// Issue 2: RK4 and BDF on the same semi-discretisation agree to 1e-4 (max abs, both layers)
+/// RK4 and BDF on the same semi-discretisation agree to 1e-4 (max abs, both layers)
 /// at t = 0.1 on Δx = 0.02.
 #[test]
 fn rk4_and_bdf_agree_on_a_short_scene() {
@@ -124,9 +124,9 @@ fn stage_one_stays_positive_and_symmetric() {
     let scene = short_scene(&["domain.mirror=false"]);
     let (setup, out, rec) = solve_in_memory(&scene).unwrap();
     assert!(out.status.is_completed());
-    let n = setup.model.cells();
+    let n = setup.solved_grid().cells();
     for y in &rec.states {
-        let (hu, hl) = levee::model::TwoLayerModel::unpack(y);
+        let (hu, hl) = levee::model::UniformModel::unpack(y);
         assert!(hu.iter().all(|&v| v > 0.0) && hl.iter().all(|&v| v > 0.0));
         for j in 0..n / 2 {
             assert!(
@@ -167,7 +167,7 @@ fn mirror_half_domain_matches_whole_domain() {
     let (sf, of, rf) = solve_in_memory(&full).unwrap();
     let (sh, oh, rh) = solve_in_memory(&half).unwrap();
     assert!(of.status.is_completed() && oh.status.is_completed());
-    assert_eq!(sh.model.cells() * 2, sf.model.cells());
+    assert_eq!(sh.solved_grid().cells() * 2, sf.solved_grid().cells());
     assert_eq!(rf.times, rh.times);
     for (a, b) in rf.states.iter().zip(&rh.states) {
         assert_eq!(a.len(), b.len());
@@ -187,7 +187,7 @@ fn mirror_half_domain_matches_whole_domain() {
     assert!(bad.unwrap_err().to_string().contains("domain.mirror"));
 }
 
-/// Issue 13: an axisymmetric run writes the geometry attribute of `/grid`, conserves both
+/// An axisymmetric run writes the geometry attribute of `/grid`, conserves both
 /// volumes of revolution, keeps its diagnostics radial and reads back; mirror and an
 /// off-axis deposit are refused with the field named.
 #[test]

@@ -1,4 +1,4 @@
-//! Issue 5: a run killed with SIGKILL mid-way and continued with `levee resume` (the real
+//! A run killed with SIGKILL mid-way and continued with `levee resume` (the real
 //! binary) ends where an uninterrupted run ends, within the scene's tolerance, in the same
 //! file, with every output time once.
 
@@ -148,7 +148,7 @@ fn killed_run_resumes_to_the_uninterrupted_result() {
         let rel = (m[m.len() - 1] - m[0]).abs() / m[0];
         assert!(rel < 1e-10, "{k} changed by {rel:e}");
     }
-    // Statistics are cumulative over both sessions.
+    // Statistics are cumulative over both segments.
     let steps = |r: &RunFile| -> u64 {
         r.solver
             .iter()
@@ -175,7 +175,7 @@ fn killed_run_resumes_to_the_uninterrupted_result() {
     let _ = std::fs::remove_file(&reference);
 }
 
-/// Issue 11: a complete run to t = 1 extended with `levee resume FILE --t-end 2` equals one
+/// A complete run to t = 1 extended with `levee resume FILE --t-end 2` equals one
 /// run to t = 2, within that run's own error, with the same output times, and the file's
 /// scene records the new end time.
 #[test]

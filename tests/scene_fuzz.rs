@@ -1,4 +1,4 @@
-//! Issue 5: property-based fuzzing of the scene parser and validator. Whatever the text or the
+//! Property-based fuzzing of the scene parser and validator. Whatever the text or the
 //! overrides, loading a scene never panics; a scene that loads is valid, round-trips through
 //! TOML, has a sane grid and output times, and builds its initial state without panicking.
 

@@ -1,4 +1,4 @@
-//! Issue 4: sweeps — members, parallel run with resume, and the plan/collect round trip
+//! Sweeps: members, parallel run with resume, and the plan/collect round trip
 //! (running the planned `levee run` commands directly, as a Slurm array task would).
 
 use levee::commands::sweep::{
@@ -139,7 +139,7 @@ fn plan_collect_round_trip_matches_a_local_sweep_and_resumes() {
     let _ = std::fs::remove_dir_all(&local);
 }
 
-/// Issue 14: a `dx` list runs every point on each grid; the summary gets a Richardson table
+/// A `dx` list runs every point on each grid; the summary gets a Richardson table
 /// that agrees with `levee::analysis::richardson::estimate` on the members' own values, and the plot
 /// draws the estimate.
 #[test]
@@ -204,7 +204,7 @@ dx = [0.2, 0.1, 0.05]
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// Issue 14: the converged fig-7 / fig-8a scenes give every point three moving meshes of
+/// The converged fig-7 / fig-8a scenes give every point three moving meshes of
 /// N = 500, 1000, 2000 cells (the sweep's `dx` is 2X/N), on a domain whose half-domain the
 /// moving mesh accepts, with the mesh and the mirror set explicitly.
 #[test]

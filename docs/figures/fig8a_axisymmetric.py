@@ -1,4 +1,4 @@
-"""Fig 8a planar and axisymmetric on one plot (issue 13).
+"""Fig 8a planar and axisymmetric on one plot.
 
 Reads two `levee sweep` summaries and draws the trapped fraction at t = 1e5 against mu_s:
 

@@ -18,11 +18,8 @@ pub fn scene_from_args() -> Scene {
             path = Some(a);
         }
     }
-    let scene = match path {
-        Some(p) => Scene::from_file(std::path::Path::new(&p), &sets),
-        None => Scene::from_toml_str("", &sets),
-    };
-    scene.unwrap_or_else(|e| exit(&e.to_string()))
+    Scene::load(path.as_deref().map(std::path::Path::new), &sets)
+        .unwrap_or_else(|e| exit(&e.to_string()))
 }
 
 fn exit(msg: &str) -> ! {

@@ -92,7 +92,7 @@ mod tests {
 
     #[test]
     fn recovers_an_exact_power_law() {
-        // f = 0.57 − 0.3 Δx^0.8 on the non-nested grids of issue 14
+        // f = 0.57 − 0.3 Δx^0.8 on non-nested grids (dx = 0.02, 0.015, 0.01)
         let f = |h: f64| 0.57 - 0.3 * h.powf(0.8);
         let pts: Vec<(f64, f64)> = [0.02, 0.01, 0.004].iter().map(|&h| (h, f(h))).collect();
         let e = estimate(&pts).unwrap();

@@ -3,29 +3,21 @@
 //! Each frame is one output row: the profile drawn as in the static plots (grains sand,
 //! liquid blue, yielded band green; one height scale for the whole film) above the levee
 //! front `x_c` against `log10 t`, the frame's time marked by the dashed line. Output times
-//! are log-spaced, so the frames advance evenly in log time. Uses plotters' GIF backend.
+//! are log-spaced, so the frames advance evenly in log time.
 
-use super::run_view::{draw_series, top_of, RunView};
+use super::run_view::RunView;
 use crate::output::RunFile;
-use plotters::prelude::*;
+use crate::plot::animation::{draw_animation, Frame};
+use crate::plot::profile::top_of;
+use crate::plot::time_series::TimeSeries;
 use std::path::Path;
 
-/// Frame size in pixels, and time each frame is shown.
-const SIZE: (u32, u32) = (900, 560);
-const FRAME_MS: u32 = 120;
-/// Height of the profile panel in a frame.
-const PROFILE_H: u32 = 340;
-
-fn err<E: std::fmt::Display>(e: E) -> String {
-    e.to_string()
-}
-
 /// Write the animation of run file `file` to `out` (a GIF), with a progress bar unless
-/// `quiet`.
+/// `quiet`. Returns the number of frames.
 pub fn animate_run(file: &Path, out: &Path, quiet: bool) -> Result<usize, String> {
     let view = RunView::open(file)?;
     let rows: Vec<(f64, Vec<f64>, Vec<f64>)> = (0..view.run.times.len())
-        .map(|i| RunFile::trajectory_row(file, i).map_err(err))
+        .map(|i| RunFile::trajectory_row(file, i).map_err(|e| e.to_string()))
         .collect::<Result<_, _>>()?;
     if rows.is_empty() {
         return Err(format!("{}: no output rows to animate", file.display()));
@@ -45,26 +37,18 @@ pub fn animate_run(file: &Path, out: &Path, quiet: bool) -> Result<usize, String
         );
         bar
     };
-    let root = BitMapBackend::gif(out, SIZE, FRAME_MS)
-        .map_err(|e| format!("{}: {e}", out.display()))?
-        .into_drawing_area();
-    for (k, (t, hu, hl)) in rows.iter().enumerate() {
-        root.fill(&WHITE).map_err(err)?;
-        let (top, bottom) = root.split_vertically(PROFILE_H);
-        view.draw_profile(&top, &view.caption(*t, true), (hu, hl), y_top)?;
-        let now: Vec<f64> = (*t > 0.0).then(|| t.log10()).into_iter().collect();
-        draw_series(
-            &bottom,
-            "levee front x_c against log10 t (dashed: this frame)",
-            "x_c",
-            &front,
-            None,
-            &now,
-        )?;
-        root.present()
-            .map_err(|e| format!("{}: frame {k}: {e}", out.display()))?;
-        bar.inc(1);
-    }
+    let frames = rows.iter().map(|(t, hu, hl)| Frame {
+        profile: view.profile(view.caption(*t, true), (hu, hl), y_top),
+        now: (*t > 0.0).then(|| t.log10()),
+    });
+    let series = TimeSeries {
+        caption: "levee front x_c against log10 t (dashed: this frame)",
+        y_desc: "x_c",
+        points: &front,
+        level: None,
+        marks: &[],
+    };
+    let count = draw_animation(out, frames, &series, &mut || bar.inc(1))?;
     bar.finish_and_clear();
-    Ok(rows.len())
+    Ok(count)
 }

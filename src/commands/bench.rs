@@ -5,12 +5,12 @@
 //! Each run is a child process (`levee bench-one`), so its peak resident memory (`VmHWM`) is
 //! its own.
 
+use crate::plot::{render, Plot};
 use crate::run::Setup;
 use crate::scene::Scene;
-use crate::validation::plots::{render, Plot};
 use levee_solvers::{NullObserver, Statistics};
-use std::path::Path;
-use std::process::Command;
+use std::path::{Path, PathBuf};
+use std::process::{Command, ExitCode};
 
 /// One measured run.
 #[derive(Debug, Clone, Default)]
@@ -231,6 +231,65 @@ pub fn bench(
         md += &format!("\nFitted wall-time exponent: wall ∝ N^{e:.2}\n");
     }
     Ok(md)
+}
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// Scene file (default: the built-in scene).
+    scene: Option<PathBuf>,
+    /// Override a scene key (repeatable).
+    #[arg(short = 's', long = "set", value_name = "SECTION.KEY=VALUE")]
+    set: Vec<String>,
+    /// Grid sizes N (comma separated).
+    #[arg(long, value_delimiter = ',', default_value = "1000,2500,5000")]
+    cells: Vec<usize>,
+    /// Runs per size (the median is reported).
+    #[arg(long, default_value_t = 3)]
+    repeat: usize,
+    /// Output directory.
+    #[arg(long, default_value = "bench")]
+    out: PathBuf,
+}
+
+/// The arguments of `levee bench-one`, the child process of one measured run.
+#[derive(clap::Args)]
+pub struct OneArgs {
+    scene: Option<PathBuf>,
+    #[arg(short = 's', long = "set")]
+    set: Vec<String>,
+}
+
+/// `levee bench`: print the table (also written to `DIR/bench.md`); exit 1 if a run failed.
+pub fn cli(a: Args) -> ExitCode {
+    match bench(a.scene.as_deref(), &a.set, &a.cells, a.repeat, &a.out) {
+        Ok(md) => {
+            let _ = std::fs::write(a.out.join("bench.md"), &md);
+            print!("{md}");
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("levee bench: {e}");
+            ExitCode::from(1)
+        }
+    }
+}
+
+/// `levee bench-one`: one run in this process, its row printed as a CSV line for the parent
+/// `levee bench` to read; exit 2 if the scene is bad.
+pub fn cli_one(a: OneArgs) -> ExitCode {
+    match Scene::load(a.scene.as_deref(), &a.set)
+        .map_err(|e| e.to_string())
+        .and_then(|s| bench_one(&s))
+    {
+        Ok(row) => {
+            println!("{}", row.csv());
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("levee bench-one: {e}");
+            ExitCode::from(2)
+        }
+    }
 }
 
 #[cfg(test)]

@@ -138,14 +138,26 @@ pub fn figures(
     Ok(pngs)
 }
 
-/// `levee figures --out DIR [--only NAME] [--set k=v] [--threads N]`.
-pub fn cli(
-    dir: &Path,
-    only: &[String],
-    overrides: &[String],
+#[derive(clap::Args)]
+pub struct Args {
+    /// Output directory.
+    #[arg(long, default_value = "figures")]
+    out: PathBuf,
+    /// Only the figures whose names contain one of these strings (e.g. fig2, fig8a).
+    #[arg(long = "only", value_name = "NAME")]
+    only: Vec<String>,
+    /// Override a key of every figure scene (e.g. `--set domain.dx=0.02` for a quick look).
+    #[arg(short = 's', long = "set", value_name = "SECTION.KEY=VALUE")]
+    set: Vec<String>,
+    /// Threads for sweep members (0: one per core).
+    #[arg(long, default_value_t = 0)]
     threads: usize,
-) -> std::process::ExitCode {
-    match figures(dir, only, overrides, threads) {
+}
+
+/// `levee figures --out DIR [--only NAME] [--set k=v] [--threads N]`: print the PNGs
+/// written; exit 1 if a figure failed.
+pub fn cli(a: Args) -> std::process::ExitCode {
+    match figures(&a.out, &a.only, &a.set, a.threads) {
         Ok(pngs) => {
             for p in &pngs {
                 println!("{}", p.display());

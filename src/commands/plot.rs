@@ -1,21 +1,42 @@
-//! PNG plots of run files and sweep summaries (plotters, bitmap backend, pure Rust).
+//! `levee plot`: PNG plots of run files and sweep summaries, or with `--animate` a run's
+//! profiles as a GIF ([`super::animate`]). This module reads the files; `crate::plot` draws.
 //!
 //! * [`plot_run`]: profile snapshots like the paper's fig 2 — granular layer filled (sand),
 //!   liquid on top (blue), the yielded band below the liquid (`|∂H/∂x| > μ_s`) shaded green —
 //!   then the time series of the levee front `x_c` (with `x_f = √(V/μ_s)` dashed), of the
 //!   yielded-band length 𝓛 and of `max h_l` with the detected stage transitions.
 //! * [`plot_sweep`]: the trapped fraction against `μ_s` (fig 8a) from a sweep's summary CSV,
-//!   one series per shape and α (crosses for the first α, circles for the others).
-//!
-//! Text is drawn with the DejaVu Sans font embedded in the binary (`data/fonts/`), so no
-//! system font or library is needed. Time axes show `log10 t`.
+//!   one series per shape and α; a point run on several grids (`[sweep] dx`) is drawn as its
+//!   Richardson estimate with its error bar, as in the sweep's `richardson.csv`.
 
-use super::run_view::{draw_series, err, finite_range, padded, series, top_of, RunView};
+use super::run_view::{series, RunView};
 use crate::analysis::stages;
 use crate::output::RunFile;
-use crate::validation::plots::font;
-use plotters::prelude::*;
-use std::path::Path;
+use crate::plot::profile::top_of;
+use crate::plot::run_figure::draw_run_figure;
+use crate::plot::time_series::TimeSeries;
+use crate::plot::trapped_fraction::draw_trapped_fraction;
+pub use crate::plot::trapped_fraction::SweepSeries;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// HDF5 file written by `levee run`, or a sweep's summary.csv.
+    file: PathBuf,
+    /// Snapshot times (nearest output times are used). Default: 0, 0.1, 50, 1000, 1e5.
+    #[arg(long, value_delimiter = ',', num_args = 1..)]
+    times: Vec<f64>,
+    /// Output PNG (default: FILE with extension .png).
+    #[arg(short, long)]
+    output: Option<PathBuf>,
+    /// Instead of the PNG, write an animated GIF of the profiles over every saved time.
+    #[arg(long, value_name = "OUT.gif", conflicts_with_all = ["times", "output"])]
+    animate: Option<PathBuf>,
+    /// No progress bar (with --animate).
+    #[arg(short, long)]
+    quiet: bool,
+}
 
 /// Snapshot times used when none are given: those of the paper's fig 2.
 pub const DEFAULT_TIMES: [f64; 5] = [0.0, 0.1, 50.0, 1000.0, 100000.0];
@@ -53,20 +74,14 @@ pub fn plot_run(file: &Path, times: &[f64], out: &Path) -> Result<(), String> {
     rows.dedup();
     let mut snaps = Vec::new();
     for &i in &rows {
-        snaps.push(RunFile::trajectory_row(file, i).map_err(err)?);
+        snaps.push(RunFile::trajectory_row(file, i).map_err(|e| e.to_string())?);
     }
     let y_top = top_of(snaps.iter().map(|(_, hu, hl)| (&hu[..], &hl[..])));
-
-    let (w, panel_h, series_h) = (1200u32, 210u32, 330u32);
-    let height = panel_h * snaps.len() as u32 + series_h;
-    let root = BitMapBackend::new(out, (w, height)).into_drawing_area();
-    root.fill(&WHITE).map_err(err)?;
-    let (top, bottom) = root.split_vertically(panel_h * snaps.len() as u32);
-    let panels = top.split_evenly((snaps.len().max(1), 1));
-    for (k, ((t, hu, hl), area)) in snaps.iter().zip(&panels).enumerate() {
-        view.draw_profile(area, &view.caption(*t, k == 0), (hu, hl), y_top)?;
-    }
-    let cols = bottom.split_evenly((1, 3));
+    let profiles: Vec<_> = snaps
+        .iter()
+        .enumerate()
+        .map(|(k, (t, hu, hl))| view.profile(view.caption(*t, k == 0), (hu, hl), y_top))
+        .collect();
     let x_f = series(run, "x_f")
         .and_then(|v| v.first().copied())
         .filter(|v| v.is_finite());
@@ -78,42 +93,35 @@ pub fn plot_run(file: &Path, times: &[f64], out: &Path) -> Result<(), String> {
         .flatten()
         .map(|t| t.log10())
         .collect();
-    draw_series(
-        &cols[0],
-        "levee front x_c (x_f dashed)",
-        "x_c",
-        &view.log_series("x_c"),
-        x_f,
-        &[],
-    )?;
-    draw_series(
-        &cols[1],
-        "yielded band length L",
-        "L",
-        &view.log_series("yielded_length"),
-        None,
-        &[],
-    )?;
-    draw_series(
-        &cols[2],
-        "max h_l (stage transitions dotted)",
-        "max h_l",
-        &view.log_series("max_h_l"),
-        None,
-        &marks,
-    )?;
-    root.present().map_err(err)?;
-    Ok(())
-}
-
-/// One series of the fig-8a plot.
-#[derive(Debug, Clone, PartialEq)]
-pub struct SweepSeries {
-    pub shape: String,
-    pub alpha: f64,
-    /// `(mu_s, trapped fraction, error bar)`, sorted by `mu_s`: the Richardson estimate and
-    /// its error bar where the point was run on several grids, else the value on its grid.
-    pub points: Vec<(f64, f64, Option<f64>)>,
+    let (front, band, depth) = (
+        view.log_series("x_c"),
+        view.log_series("yielded_length"),
+        view.log_series("max_h_l"),
+    );
+    let time_series = [
+        TimeSeries {
+            caption: "levee front x_c (x_f dashed)",
+            y_desc: "x_c",
+            points: &front,
+            level: x_f,
+            marks: &[],
+        },
+        TimeSeries {
+            caption: "yielded band length L",
+            y_desc: "L",
+            points: &band,
+            level: None,
+            marks: &[],
+        },
+        TimeSeries {
+            caption: "max h_l (stage transitions dotted)",
+            y_desc: "max h_l",
+            points: &depth,
+            level: None,
+            marks: &marks,
+        },
+    ];
+    draw_run_figure(out, &profiles, &time_series)
 }
 
 /// Group a summary CSV's rows into series by shape and α (column `trapped_fraction`; with a
@@ -180,128 +188,35 @@ pub fn sweep_series(csv: &str) -> Result<Vec<SweepSeries>, String> {
     Ok(out)
 }
 
-/// Plot a sweep summary CSV as fig 8a: trapped fraction (%) against μ_s.
+/// Plot a sweep summary CSV as fig 8a: trapped fraction (%) against μ_s, with each point's
+/// error bar where it has one.
 pub fn plot_sweep(summary: &Path, out: &Path) -> Result<(), String> {
-    font()?;
     let text =
         std::fs::read_to_string(summary).map_err(|e| format!("{}: {e}", summary.display()))?;
-    let series = sweep_series(&text)?;
-    let mu = finite_range(series.iter().flat_map(|s| s.points.iter().map(|p| p.0)))
-        .unwrap_or((0.0, 0.4));
-    let x_range = padded(mu);
-    let root = BitMapBackend::new(out, (800, 560)).into_drawing_area();
-    root.fill(&WHITE).map_err(err)?;
-    let mut chart = ChartBuilder::on(&root)
-        .caption("trapped fraction at late time (fig 8a)", ("sans-serif", 20))
-        .margin(12)
-        .x_label_area_size(40)
-        .y_label_area_size(56)
-        .build_cartesian_2d(x_range.clone(), 0.0..105.0)
-        .map_err(err)?;
-    chart
-        .configure_mesh()
-        .x_desc("mu_s")
-        .y_desc("trapped fraction (%)")
-        .label_style(("sans-serif", 14))
-        .draw()
-        .map_err(err)?;
-    let first_alpha = series.iter().map(|s| s.alpha).fold(f64::INFINITY, f64::min);
-    for s in &series {
-        let color = match s.shape.as_str() {
-            "triangle" => RED,
-            "quartic" => BLUE,
-            _ => GREEN,
-        };
-        let pts: Vec<(f64, f64)> = s
-            .points
-            .iter()
-            .map(|&(m, f, _)| (m, 100.0 * f))
-            .filter(|p| p.1.is_finite())
-            .collect();
-        // Richardson error bars, where the point was run on several grids: a vertical bar
-        // with caps (plotters' ErrorBar needs a feature this build does not enable)
-        let cap = 0.01 * (x_range.end - x_range.start);
-        for &(m, f, e) in &s.points {
-            let Some(e) = e.filter(|e| e.is_finite() && f.is_finite()) else {
-                continue;
-            };
-            let (lo, hi) = (100.0 * (f - e), 100.0 * (f + e));
-            let bar = [
-                vec![(m, lo), (m, hi)],
-                vec![(m - cap, lo), (m + cap, lo)],
-                vec![(m - cap, hi), (m + cap, hi)],
-            ];
-            chart
-                .draw_series(bar.map(|p| PathElement::new(p, color.stroke_width(1))))
-                .map_err(err)?;
-        }
-        let label = format!(
-            "{}, alpha = {} ({})",
-            s.shape,
-            s.alpha,
-            if s.alpha == first_alpha {
-                "crosses"
-            } else {
-                "circles"
-            }
-        );
-        chart
-            .draw_series(LineSeries::new(pts.clone(), color.mix(0.4).stroke_width(1)))
-            .map_err(err)?;
-        if s.alpha == first_alpha {
-            chart
-                .draw_series(pts.iter().map(|&p| Cross::new(p, 6, color.stroke_width(2))))
-                .map_err(err)?
-                .label(label)
-                .legend(move |(x, y)| Cross::new((x + 10, y), 6, color.stroke_width(2)));
-        } else {
-            chart
-                .draw_series(
-                    pts.iter()
-                        .map(|&p| Circle::new(p, 6, color.stroke_width(2))),
-                )
-                .map_err(err)?
-                .label(label)
-                .legend(move |(x, y)| Circle::new((x + 10, y), 6, color.stroke_width(2)));
-        }
-    }
-    chart
-        .configure_series_labels()
-        .label_font(("sans-serif", 14))
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .position(SeriesLabelPosition::LowerRight)
-        .draw()
-        .map_err(err)?;
-    root.present().map_err(err)?;
-    Ok(())
+    draw_trapped_fraction(&sweep_series(&text)?, out)
 }
 
 /// `levee plot FILE [--times ...] [-o out.png] [--animate out.gif]`: a run file or a sweep's
 /// summary CSV; with `--animate`, the run's profiles over every saved time as a GIF instead.
-pub fn cli(
-    file: &Path,
-    times: &[f64],
-    output: Option<std::path::PathBuf>,
-    animate: Option<std::path::PathBuf>,
-    quiet: bool,
-) -> std::process::ExitCode {
+/// Exit code 2 if the file cannot be plotted.
+pub fn cli(a: Args) -> ExitCode {
+    let file = a.file.as_path();
     let is_csv = file.extension().is_some_and(|e| e == "csv");
-    let (out, r) = match animate {
+    let (out, r) = match a.animate {
         Some(_) if is_csv => (
             file.to_path_buf(),
             Err("--animate needs a run file (.h5), not a sweep summary".to_string()),
         ),
         Some(gif) => {
-            let r = super::animate::animate_run(file, &gif, quiet).map(|_| ());
+            let r = super::animate::animate_run(file, &gif, a.quiet).map(|_| ());
             (gif, r)
         }
         None => {
-            let out = output.unwrap_or_else(|| file.with_extension("png"));
+            let out = a.output.unwrap_or_else(|| file.with_extension("png"));
             let r = if is_csv {
                 plot_sweep(file, &out)
             } else {
-                plot_run(file, times, &out)
+                plot_run(file, &a.times, &out)
             };
             (out, r)
         }
@@ -309,11 +224,11 @@ pub fn cli(
     match r {
         Ok(()) => {
             eprintln!("wrote {}", out.display());
-            std::process::ExitCode::SUCCESS
+            ExitCode::SUCCESS
         }
         Err(e) => {
             eprintln!("levee plot: {e}");
-            std::process::ExitCode::from(2)
+            ExitCode::from(2)
         }
     }
 }

@@ -1,21 +1,15 @@
-//! A run file opened for plotting, and its profile panel (grains, liquid, yielded band),
-//! and the drawing helpers shared by the static plot ([`super::plot::plot_run`]) and the
-//! animation.
+//! A run file opened for plotting: its scene and grid, the yield test's parameters and the
+//! window where anything happened, shared by the static plot ([`super::plot::plot_run`]) and
+//! the animation ([`super::animate`]). The drawing itself is `crate::plot`'s.
 
 use crate::analysis::diagnostics::{yielded_faces, DiagnosticParams};
 use crate::model::grid::{Geometry, Grid};
 use crate::output::RunFile;
+use crate::plot::profile::Profile;
 use crate::scene::Scene;
-use crate::validation::plots::font;
-use plotters::coord::Shift;
-use plotters::prelude::*;
 use std::path::Path;
 
-const SAND: RGBColor = RGBColor(214, 180, 120);
-const LIQUID: RGBColor = RGBColor(70, 120, 200);
-const YIELD: RGBColor = RGBColor(40, 170, 60);
-
-pub(super) fn err<E: std::fmt::Display>(e: E) -> String {
+fn err<E: std::fmt::Display>(e: E) -> String {
     e.to_string()
 }
 
@@ -49,7 +43,7 @@ pub(super) fn fmt_t(t: f64) -> String {
 }
 
 /// A run file opened for plotting: its scene and grid, the yield test's parameters and the
-/// x window where anything happened (shared by [`plot_run`] and the animation).
+/// x window where anything happened (shared by [`super::plot::plot_run`] and the animation).
 pub(crate) struct RunView {
     pub(crate) run: RunFile,
     pub(crate) scene: Scene,
@@ -61,7 +55,6 @@ pub(crate) struct RunView {
 impl RunView {
     /// Open `file`; needs its trajectory (`output.trajectory = true`).
     pub(crate) fn open(file: &Path) -> Result<RunView, String> {
-        font()?;
         let run = RunFile::open(file).map_err(err)?;
         if !run.has_trajectory {
             return Err(format!(
@@ -119,26 +112,24 @@ impl RunView {
         )
     }
 
-    /// One profile panel: grains, liquid and the yielded band, heights up to `y_top`.
-    pub(crate) fn draw_profile(
-        &self,
-        area: &DrawingArea<BitMapBackend, Shift>,
-        caption: &str,
-        (hu, hl): (&[f64], &[f64]),
+    /// The profile panel of one state: grains, liquid and the yielded band, heights up to
+    /// `y_top`, in the window where anything happened.
+    pub(crate) fn profile<'a>(
+        &'a self,
+        caption: String,
+        (h_u, h_l): (&'a [f64], &'a [f64]),
         y_top: f64,
-    ) -> Result<(), String> {
-        let yielded = yielded_faces(&self.grid, hu, hl, &self.params);
-        draw_profile(
-            area,
+    ) -> Profile<'a> {
+        Profile {
             caption,
-            self.grid.geometry.coordinate(),
-            &self.run.x,
-            hu,
-            hl,
-            &yielded,
-            self.window,
+            coordinate: self.grid.geometry.coordinate(),
+            x: &self.run.x,
+            h_u,
+            h_l,
+            yielded: yielded_faces(&self.grid, h_u, h_l, &self.params),
+            window: self.window,
             y_top,
-        )
+        }
     }
 
     /// A diagnostic against `log10 t` (the rows with t > 0 and a finite value).
@@ -154,149 +145,4 @@ impl RunView {
             .map(|(&t, &y)| (t.log10(), y))
             .collect()
     }
-}
-
-/// Highest free surface `h_u + h_l` over `profiles`, with a margin.
-pub(crate) fn top_of<'a>(profiles: impl Iterator<Item = (&'a [f64], &'a [f64])>) -> f64 {
-    profiles
-        .flat_map(|(hu, hl)| hu.iter().zip(hl).map(|(a, b)| a + b))
-        .fold(0.0, f64::max)
-        * 1.08
-}
-
-#[allow(clippy::too_many_arguments)]
-fn draw_profile(
-    area: &DrawingArea<BitMapBackend, Shift>,
-    caption: &str,
-    coord: &str,
-    x: &[f64],
-    hu: &[f64],
-    hl: &[f64],
-    yielded: &[bool],
-    (x0, x1): (f64, f64),
-    y_top: f64,
-) -> Result<(), String> {
-    let mut chart = ChartBuilder::on(area)
-        .caption(caption, ("sans-serif", 16))
-        .margin(6)
-        .x_label_area_size(26)
-        .y_label_area_size(44)
-        .build_cartesian_2d(x0..x1, 0.0..y_top)
-        .map_err(err)?;
-    chart
-        .configure_mesh()
-        .disable_mesh()
-        .x_desc(coord)
-        .y_desc("height")
-        .label_style(("sans-serif", 12))
-        .draw()
-        .map_err(err)?;
-    let idx: Vec<usize> = (0..x.len()).filter(|&j| x[j] >= x0 && x[j] <= x1).collect();
-    if idx.is_empty() {
-        return Ok(());
-    }
-    let base = |f: &dyn Fn(usize) -> f64, g: &dyn Fn(usize) -> f64| -> Vec<(f64, f64)> {
-        let mut pts: Vec<(f64, f64)> = idx.iter().map(|&j| (x[j], f(j))).collect();
-        pts.extend(idx.iter().rev().map(|&j| (x[j], g(j))));
-        pts
-    };
-    let grains = base(&|j| hl[j], &|_| 0.0);
-    let liquid = base(&|j| hl[j] + hu[j], &|j| hl[j]);
-    chart
-        .draw_series(std::iter::once(Polygon::new(grains, SAND.filled())))
-        .map_err(err)?;
-    chart
-        .draw_series(std::iter::once(Polygon::new(liquid, LIQUID.filled())))
-        .map_err(err)?;
-    // yielded band: faces j+1/2 between cells j and j+1
-    let dx = if x.len() > 1 { x[1] - x[0] } else { 1.0 };
-    let bands = yielded
-        .iter()
-        .enumerate()
-        .filter(|(j, &y)| y && x[*j] >= x0 && x[*j] <= x1);
-    chart
-        .draw_series(bands.map(|(j, _)| {
-            let xm = x[j] + 0.5 * dx;
-            let top = 0.5 * (hl[j] + hl[j + 1]);
-            Rectangle::new(
-                [(xm - 0.5 * dx, 0.0), (xm + 0.5 * dx, top)],
-                YIELD.mix(0.55).filled(),
-            )
-        }))
-        .map_err(err)?;
-    chart
-        .draw_series(LineSeries::new(
-            idx.iter().map(|&j| (x[j], hl[j] + hu[j])),
-            BLACK.stroke_width(1),
-        ))
-        .map_err(err)?;
-    Ok(())
-}
-
-pub(super) fn finite_range(values: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
-    let (lo, hi) = values
-        .filter(|v| v.is_finite())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
-            (l.min(v), h.max(v))
-        });
-    (lo <= hi).then_some((lo, hi))
-}
-
-pub(super) fn padded((lo, hi): (f64, f64)) -> std::ops::Range<f64> {
-    let pad = ((hi - lo) * 0.08).max(1e-3 * hi.abs().max(1.0));
-    (lo - pad)..(hi + pad)
-}
-
-/// A time series against `log10 t`, with an optional dashed level `hline` and dashed
-/// vertical lines at `vlines`.
-pub(super) fn draw_series(
-    area: &DrawingArea<BitMapBackend, Shift>,
-    caption: &str,
-    y_desc: &str,
-    pts: &[(f64, f64)],
-    hline: Option<f64>,
-    vlines: &[f64],
-) -> Result<(), String> {
-    let xr = finite_range(pts.iter().map(|p| p.0)).unwrap_or((-2.0, 5.0));
-    let yr = finite_range(pts.iter().map(|p| p.1).chain(hline)).unwrap_or((0.0, 1.0));
-    let (y_lo, y_hi) = (yr.0, yr.1);
-    let mut chart = ChartBuilder::on(area)
-        .caption(caption, ("sans-serif", 15))
-        .margin(8)
-        .x_label_area_size(30)
-        .y_label_area_size(50)
-        .build_cartesian_2d(xr.0..xr.1.max(xr.0 + 1e-9), padded((y_lo, y_hi)))
-        .map_err(err)?;
-    chart
-        .configure_mesh()
-        .x_desc("log10 t")
-        .y_desc(y_desc)
-        .label_style(("sans-serif", 12))
-        .draw()
-        .map_err(err)?;
-    let y_span = padded((y_lo, y_hi));
-    for &v in vlines {
-        chart
-            .draw_series(DashedLineSeries::new(
-                vec![(v, y_span.start), (v, y_span.end)],
-                3,
-                4,
-                RGBColor(120, 120, 120).stroke_width(1),
-            ))
-            .map_err(err)?;
-    }
-    if let Some(h) = hline {
-        chart
-            .draw_series(DashedLineSeries::new(
-                vec![(xr.0, h), (xr.1, h)],
-                6,
-                4,
-                RED.stroke_width(2),
-            ))
-            .map_err(err)?;
-    }
-    chart
-        .draw_series(LineSeries::new(pts.iter().copied(), BLACK.stroke_width(2)))
-        .map_err(err)?;
-    Ok(())
 }

@@ -508,14 +508,29 @@ pub fn collect(dir: &Path) -> Result<(PathBuf, Vec<SummaryRow>, Vec<String>), St
 }
 
 /// Arguments of `levee sweep`.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, clap::Args)]
 pub struct SweepArgs {
+    // (the help as an attribute: rustdoc would read `[sweep]` as a link)
+    #[arg(help = "Scene file with a [sweep] section (not needed with --collect).")]
     pub scene: Option<PathBuf>,
+    /// Override a scene key (repeatable).
+    #[arg(short = 's', long = "set", value_name = "SECTION.KEY=VALUE")]
     pub set: Vec<String>,
+    /// Output directory of the members' files and summary.csv (default: the scene's name).
+    #[arg(short, long)]
     pub out: Option<PathBuf>,
+    /// Threads (0: one per core).
+    #[arg(long, default_value_t = 0)]
     pub threads: usize,
+    /// Write one scene file per member, commands.txt and a Slurm job-array script into
+    /// DIR instead of running.
+    #[arg(long, value_name = "DIR")]
     pub plan: Option<PathBuf>,
+    /// Build DIR/summary.csv from the members' HDF5 files in DIR.
+    #[arg(long, value_name = "DIR", conflicts_with = "plan")]
     pub collect: Option<PathBuf>,
+    /// Command the plan's scripts use to call levee (default: this executable).
+    #[arg(long)]
     pub levee: Option<String>,
 }
 
@@ -628,11 +643,14 @@ pub fn cli(a: SweepArgs) -> std::process::ExitCode {
         };
     }
     let dir = a.out.clone().unwrap_or_else(|| PathBuf::from(&scene.name));
-    let interrupt = Arc::new(AtomicBool::new(false));
-    let flag = interrupt.clone();
     // Ctrl-C / SIGTERM: the members in flight finish their step and write everything
-    let _ = ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed));
-    match run_sweep(&scene, &dir, a.threads, false, Some(interrupt)) {
+    match run_sweep(
+        &scene,
+        &dir,
+        a.threads,
+        false,
+        Some(super::interrupt_flag()),
+    ) {
         Ok(rep) => {
             print_rows(&rep.rows);
             eprintln!(

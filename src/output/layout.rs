@@ -201,7 +201,7 @@ mod tests {
     use crate::output::RunWriter;
     use hdf5::File;
 
-    /// Issue 11: every array is tied to its coordinates through HDF5 dimension scales (what
+    /// Every array is tied to its coordinates through HDF5 dimension scales (what
     /// netCDF-4 readers see as named dimensions), read back through the H5DS API; the CF global
     /// attributes are there and `history` gains a line when the file is reopened to append.
     #[test]

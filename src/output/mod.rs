@@ -3,7 +3,7 @@
 //! A run streams its output into one HDF5 file as it goes ([`RunWriter`]); the file is
 //! flushed after every row, so a run that is killed leaves a valid file holding every
 //! row written so far. [`RunFile`] reads such a file back (for `levee inspect` and for
-//! tests) and [`inspect_report`] renders it for humans.
+//! tests; `levee inspect` renders it for humans).
 //!
 //! File layout (netCDF-4 compatible: readable with h5py or any HDF5 tool, and as named
 //! dimensions with coordinates by xarray, netCDF4-python or MATLAB's `ncread`):
@@ -31,7 +31,6 @@ mod dims;
 mod hdf5_writer;
 mod inspect;
 mod layout;
-mod report;
 mod trajectory;
 #[cfg(test)]
 pub(crate) mod writer_tests;
@@ -40,7 +39,6 @@ use std::path::{Path, PathBuf};
 
 pub use hdf5_writer::{RunFileSpec, RunWriter};
 pub use inspect::{CheckpointRecord, RunFile};
-pub use report::inspect_report;
 
 /// One scalar diagnostic recorded at every output time, stored as `/diagnostics/<name>`.
 #[derive(Debug, Clone, PartialEq, Eq)]

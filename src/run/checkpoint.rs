@@ -14,10 +14,10 @@
 //! order 1 with the checkpointed step size) and appends the remaining output times to the
 //! same file. Rows written after the checkpoint by the run that was killed are kept; the
 //! resumed run only adds output times after the last row. The statistics in `/solver` and in
-//! later checkpoints are cumulative over every session of the run.
+//! later checkpoints are cumulative over every segment of the run (a run and its resumes).
 
 use super::setup::{RunError, Setup};
-use crate::model::TwoLayerModel;
+use crate::model::UniformModel;
 use crate::output::{CheckpointRecord, OutputError, RunFile, RunWriter};
 use crate::scene::Scene;
 use levee_solvers::Statistics;
@@ -35,7 +35,7 @@ pub struct ResumePoint {
     pub model_y: Option<Vec<f64>>,
     /// Step size to start with (the checkpoint's next step), if known.
     pub h: Option<f64>,
-    /// Statistics of the sessions before this one.
+    /// Statistics of the segments before this one.
     pub baseline: Statistics,
     /// Time of the last complete output row of the file.
     pub last_row_t: Option<f64>,
@@ -102,9 +102,9 @@ pub struct Checkpointer {
     every_seconds: f64,
     last_steps: u64,
     last_time: Instant,
-    /// Statistics of earlier sessions (resume), added to this session's.
+    /// Statistics of earlier segments (resume), added to this segment's.
     pub baseline: Statistics,
-    /// Checkpoints written by this session.
+    /// Checkpoints written by this segment.
     pub written: u64,
     /// The first failure to write a checkpoint (the run goes on; reported at the end).
     pub error: Option<String>,
@@ -124,14 +124,14 @@ impl Checkpointer {
         }
     }
 
-    /// Whether a checkpoint is due after `steps` accepted steps of this session.
+    /// Whether a checkpoint is due after `steps` accepted steps of this segment.
     pub fn due(&self, steps: u64) -> bool {
         (self.every_steps > 0 && steps >= self.last_steps + self.every_steps)
             || self.last_time.elapsed().as_secs_f64() >= self.every_seconds
     }
 
     /// Write a checkpoint of the model state `y` (half-domain when mirrored) at `t`, with
-    /// next step size `h` and this session's statistics `stats`.
+    /// next step size `h` and this segment's statistics `stats`.
     pub fn write(
         &mut self,
         writer: &mut RunWriter,
@@ -142,7 +142,7 @@ impl Checkpointer {
         stats: &Statistics,
     ) {
         let total = add_stats(&self.baseline, stats);
-        let (h_u, h_l) = TwoLayerModel::unpack(&setup.expand(y));
+        let (h_u, h_l) = UniformModel::unpack(&setup.expand(y));
         let mut attrs = stats_attrs(&total);
         attrs.push(("rows", writer.rows() as f64));
         if let Err(e) = writer.write_checkpoint(t, h, &h_u, &h_l, setup.own_state(y), &attrs) {
@@ -228,7 +228,7 @@ pub fn load(path: &Path, t_end: Option<f64>) -> Result<(Scene, ResumePoint), Run
     let point = match cp {
         Some(cp) => ResumePoint {
             t: cp.t,
-            y: TwoLayerModel::pack(&cp.h_u, &cp.h_l),
+            y: UniformModel::pack(&cp.h_u, &cp.h_l),
             model_y: cp.model_state.clone(),
             h: (cp.h.is_finite() && cp.h > 0.0).then_some(cp.h),
             baseline: stats_from_attrs(&cp),
@@ -240,7 +240,7 @@ pub fn load(path: &Path, t_end: Option<f64>) -> Result<(Scene, ResumePoint), Run
             // from its latest output.
             (Some(t), Some(h_u), Some(h_l)) => ResumePoint {
                 t,
-                y: TwoLayerModel::pack(&h_u, &h_l),
+                y: UniformModel::pack(&h_u, &h_l),
                 model_y: None,
                 h: None,
                 baseline: Statistics::default(),

@@ -2,14 +2,12 @@
 //! turned into the model the integrator solves, and the integrator the scene asks for.
 
 use crate::analysis::diagnostics::{DiagnosticParams, Diagnostics};
-use crate::model::grid::Grid;
+use crate::model::grid::{Geometry, Grid};
 use crate::model::initial::InitialDeposit;
 use crate::model::initial::{initial_state, InitialState};
-use crate::model::moving_mesh::MeshLayout;
 use crate::model::physics::flux::FluxParams;
 use crate::model::physics::rheology::YieldFunction;
-use crate::model::remap::remap;
-use crate::model::{MovingMeshModel, TwoLayerModel};
+use crate::model::{Discretisation, MovingMesh, MovingMeshSettings, UniformModel};
 use crate::output::OutputError;
 use crate::scene::{MeshKind, Method, NewtonKind, Scene};
 use levee_solvers::{Bdf, BdfSettings, Integrator, Observer, Outcome, Problem, Rk4, Statistics};
@@ -28,24 +26,19 @@ pub enum RunError {
 
 /// The pieces of a run built from a scene, before integration.
 ///
-/// With `domain.mirror` the model is solved on `x > 0` only (`model.grid`), while `grid`,
-/// `initial`, files and diagnostics always cover the whole domain: states handed to observers
-/// by [`run_scene`](super::solve::run_scene) and
+/// With `domain.mirror` the model is solved on `x > 0` only (its [`Discretisation::grid`]),
+/// while `grid`, `initial`, files and diagnostics always cover the whole domain: states handed
+/// to observers by [`run_scene`](super::solve::run_scene) and
 /// [`solve_in_memory`](super::solve::solve_in_memory) are whole-domain ([`Setup::expand`]).
 pub struct Setup {
-    /// The semi-discrete system actually integrated.
-    pub model: TwoLayerModel,
+    /// The discretised system actually integrated.
+    pub discretisation: Discretisation,
     /// Initial state on the whole domain.
     pub initial: InitialState,
-    /// The whole-domain grid (equal to `model.grid` unless mirrored).
+    /// The whole-domain grid (equal to the solved grid unless mirrored).
     pub grid: Grid,
     /// Solving the right half with a mirror condition at `x = 0`.
     pub mirror: bool,
-    /// With `domain.mesh = "moving"`: the system actually integrated (`model` then only
-    /// describes the uniform output grid).
-    pub moving: Option<MovingMeshModel>,
-    /// Initial state of the moving mesh (empty on the uniform grid).
-    moving_y0: Vec<f64>,
 }
 
 impl Setup {
@@ -64,7 +57,7 @@ impl Setup {
         )
         .map_err(RunError::Input)?;
         let mirror = scene.solves_half_domain();
-        let model_grid = if mirror {
+        let solved = if mirror {
             grid.right_half()
         } else {
             grid.clone()
@@ -80,110 +73,78 @@ impl Setup {
             local_speed: scene.regularisation.local_speed,
         };
         // `Scene::mesh` alone decides (resume and inspect read it too)
-        let (moving, moving_y0) = match scene.mesh() {
+        let discretisation = match scene.mesh() {
             MeshKind::Moving => {
-                let (m, y0) = moving_model(scene, &deposit, flux, mirror)?;
-                (Some(m), y0)
+                Discretisation::Moving(moving_mesh(scene, solved, &deposit, flux, mirror)?)
             }
-            MeshKind::Uniform | MeshKind::Auto => (None, Vec::new()),
+            MeshKind::Uniform | MeshKind::Auto => {
+                Discretisation::Uniform(UniformModel::new(solved, flux))
+            }
         };
         Ok(Setup {
-            model: TwoLayerModel::new(model_grid, flux),
+            discretisation,
             initial,
             grid,
             mirror,
-            moving,
-            moving_y0,
         })
     }
 
     /// The system the integrator advances.
     pub fn system(&self) -> &dyn levee_solvers::OdeSystem {
-        match &self.moving {
-            Some(m) => m,
-            None => &self.model,
-        }
+        self.discretisation.system()
+    }
+
+    /// The uniform grid of the solved domain (the right half when mirrored): the output grid
+    /// before mirroring.
+    pub fn solved_grid(&self) -> &Grid {
+        self.discretisation.grid()
     }
 
     /// The smallest cell width of the initial mesh (RK4's step).
     pub fn min_dx(&self) -> f64 {
-        match &self.moving {
-            Some(m) => m.min_width(&self.moving_y0),
-            None => self.model.grid.dx,
-        }
+        self.discretisation.min_width(&self.y0())
     }
 
     /// Initial state vector of the model (the right half when mirrored).
     pub fn y0(&self) -> Vec<f64> {
-        if self.moving.is_some() {
-            return self.moving_y0.clone();
-        }
-        self.uniform_part(&TwoLayerModel::pack(&self.initial.h_u, &self.initial.h_l))
+        self.discretisation.initial_state(&self.initial)
     }
 
-    /// The uniform model's part of a whole-domain state: all of it, or its right half when
-    /// mirrored.
+    /// The solved grid's part of a whole-domain uniform state: all of it, or its right half
+    /// when mirrored.
     pub fn uniform_part(&self, full: &[f64]) -> Vec<f64> {
-        let skip = self.grid.cells() - self.model.cells();
+        let skip = self.grid.cells() - self.solved_grid().cells();
         full[2 * skip..].to_vec()
     }
 
     /// The solver's state `y` where it is not the uniform grid's (the moving mesh), for the
     /// checkpoints a resume restarts from; `None` on the uniform grid.
     pub fn own_state<'y>(&self, y: &'y [f64]) -> Option<&'y [f64]> {
-        self.moving.as_ref().map(|_| y)
+        self.discretisation.own_state(y)
     }
 
     /// The averages `(h_u, h_l)` of the solved cells of a model state (the moving mesh's cells,
     /// or the uniform grid's, its right half when mirrored).
     pub fn layers(&self, y: &[f64]) -> (Vec<f64>, Vec<f64>) {
-        match &self.moving {
-            Some(m) => {
-                let (_, h_u, h_l) = m.unpack(y);
-                (h_u, h_l)
-            }
-            None => TwoLayerModel::unpack(y),
-        }
+        self.discretisation.layers(y)
     }
 
     /// The solved cells of a model state: centres and averages `(x, h_u, h_l)`, as
     /// [`Self::layers`].
     pub fn cells_of(&self, y: &[f64]) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
         let (h_u, h_l) = self.layers(y);
-        let x = match &self.moving {
-            Some(m) => m.nodes(y).windows(2).map(|w| 0.5 * (w[0] + w[1])).collect(),
-            None => self.model.grid.x.clone(),
-        };
-        (x, h_u, h_l)
+        (self.discretisation.cell_centres(y), h_u, h_l)
     }
 
     /// `(∫h_u, ∫h_l)` of a model state over the solved domain (the exact discrete volumes the
     /// scheme conserves).
     pub fn volumes(&self, y: &[f64]) -> (f64, f64) {
-        match &self.moving {
-            Some(m) => {
-                let (x, h_u, h_l) = m.unpack(y);
-                let vol = |h: &[f64]| {
-                    h.iter()
-                        .zip(x.windows(2))
-                        .map(|(h, w)| h * (w[1] - w[0]))
-                        .sum()
-                };
-                (vol(&h_u), vol(&h_l))
-            }
-            None => {
-                let (h_u, h_l) = self.layers(y);
-                (
-                    self.model.grid.integrate(&h_u),
-                    self.model.grid.integrate(&h_l),
-                )
-            }
-        }
+        self.discretisation.volumes(y)
     }
 
     /// The warning for a moving-mesh state whose front has reached the mesh's wall guard.
     pub fn guard_warning(&self, y: &[f64]) -> Option<String> {
-        let x = self.moving.as_ref()?.knot_in_guard(y)?;
+        let x = self.discretisation.knot_in_guard(y)?;
         Some(format!(
             "the liquid front reached the moving mesh's wall guard (knot at x = {x:.4}): the \
              mesh stops following it, liquid crosses into the small film cells and the steps \
@@ -194,31 +155,21 @@ impl Setup {
 
     /// Node positions of a moving-mesh state (`None` on the uniform grid).
     pub fn mesh_nodes(&self, y: &[f64]) -> Option<Vec<f64>> {
-        self.moving.as_ref().map(|m| m.nodes(y))
+        self.discretisation.nodes(y)
     }
 
     /// A model state as a whole-domain state on the uniform grid: the moving mesh remapped
     /// conservatively onto it, the right half mirrored.
     pub fn expand(&self, y: &[f64]) -> Vec<f64> {
-        let remapped;
-        let y = match &self.moving {
-            Some(m) => {
-                let (x, h_u, h_l) = m.unpack(y);
-                let target = self.model.grid.edges();
-                remapped =
-                    TwoLayerModel::pack(&remap(&x, &h_u, &target), &remap(&x, &h_l, &target));
-                &remapped[..]
-            }
-            None => y,
-        };
+        let y = self.discretisation.on_grid(y);
         if !self.mirror {
-            return y.to_vec();
+            return y.into_owned();
         }
         let mut full = Vec::with_capacity(2 * y.len());
         for c in (0..y.len() / 2).rev() {
             full.extend_from_slice(&y[2 * c..2 * c + 2]);
         }
-        full.extend_from_slice(y);
+        full.extend_from_slice(&y);
         full
     }
 
@@ -235,93 +186,42 @@ impl Setup {
 
     /// Diagnostics of a whole-domain state vector.
     pub fn diagnostics(&self, scene: &Scene, y: &[f64]) -> Diagnostics {
-        let (h_u, h_l) = TwoLayerModel::unpack(y);
+        let (h_u, h_l) = UniformModel::unpack(y);
         Diagnostics::compute(&self.grid, &h_u, &h_l, &self.diagnostic_params(scene))
     }
 }
 
-/// A knot stops this fraction of the solved domain's width from a wall (less where a front
-/// starts closer to a wall than that). Once a knot slows, the liquid crosses the film cells
-/// ahead of it one by one, ~20 steps each, as on a fixed grid; but the nearer the wall it
-/// stops, the smaller those film cells (the film zone is squeezed), and the harder a front
-/// that does reach the wall is to follow. The rigid bed of figure 2 (μ_s = 5, t = 1e5, front
-/// at x = 9.34; `levee run --set physics.mu_s=5 --set domain.cells=N`) took, at N = 500 /
-/// 2000, 1 661 / 3 763 steps with a guard of 0.05 and a slowing band of a tenth
-/// ([`crate::model::moving_mesh`]), 1 167 / 2 443 with 0.01 or 0.02 and a twentieth
-/// (0.03: 2 456 at N = 2000); the extreme case α = 1e3 (front at the wall by t = 1e4)
-/// 4 092 steps with 0.05 and a tenth, 7 032 / 5 203 / 5 120 with 0.01 / 0.02 / 0.03 and a
-/// twentieth, and with 0.01 and a fiftieth α = 25 went below h_u = 0 (−8.5e-6) in the
-/// squeezed film cells.
-const GUARD_FRACTION: f64 = 0.02;
-
-/// The moving-mesh model of a scene on `[0, X]` (mirrored) or `[−X, X]`, its knots at the
-/// deposit's edges, and its initial state.
-fn moving_model(
+/// The moving mesh of a scene on its solved grid, its knots at the deposit's edges.
+fn moving_mesh(
     scene: &Scene,
+    solved: Grid,
     deposit: &InitialDeposit,
     flux: FluxParams,
     mirror: bool,
-) -> Result<(MovingMeshModel, Vec<f64>), RunError> {
-    if scene.domain.geometry != crate::model::grid::Geometry::Planar {
+) -> Result<MovingMesh, RunError> {
+    if scene.domain.geometry != Geometry::Planar {
         return Err(RunError::Input(
             "the moving mesh (domain.mesh = \"moving\"): only domain.geometry = \"planar\" is supported so far \
              (the axisymmetric model runs on the uniform grid)"
                 .into(),
         ));
     }
-    let x = scene.domain.half_width;
-    let a = if mirror { 0.0 } else { -x };
-    let (lo, hi) = deposit.support();
     let d = &scene.domain;
-    let fronts: Vec<f64> = if mirror { vec![hi] } else { vec![lo, hi] };
-    // the guard, unless the fronts would then start inside it (a wide mirrored domain, a
-    // deposit near a wall): then half the largest guard that leaves them outside
-    let largest = fronts
-        .iter()
-        .map(|&f| (f - a).min(0.5 * (x - f)))
-        .fold(f64::INFINITY, f64::min);
-    let guard = if GUARD_FRACTION * (x - a) < largest {
-        GUARD_FRACTION * (x - a)
-    } else {
-        0.5 * largest
-    };
-    let layout = MeshLayout {
-        a,
-        b: x,
-        cells: if mirror {
-            scene.cells() / 2
-        } else {
-            scene.cells()
-        },
-        fronts,
-        mirror_left: mirror,
+    let settings = MovingMeshSettings {
+        cells: solved.cells(),
+        mirror,
         liquid_fraction: d.mesh_liquid_fraction,
         match_ratio: d.mesh_match,
-        // the mesh has to keep up with the liquid front, faster at large α: the largest time
-        // that still follows it, measured on the extreme suite, is 0.3–1 at α = 1 and
-        // 3e-3–1e-2 at α = 1e3, so it scales as α^(−2/3) (a margin of 3–10 at both ends)
-        relax_time: d.mesh_relax * scene.physics.alpha.max(1.0).powf(-2.0 / 3.0),
-        guard,
+        relax: d.mesh_relax,
+        alpha: scene.physics.alpha,
     };
-    let m = MovingMeshModel::new(&layout, flux).map_err(|e| {
+    let (film, bed) = (scene.regularisation.film, scene.bed.thickness);
+    MovingMesh::of_deposit(&settings, solved, deposit, flux, film, bed).map_err(|e| {
         RunError::Input(format!(
-            "{e}; domain.mesh = \"uniform\" runs the scene on the fixed grid"
+            "the moving mesh (domain.mesh = \"auto\" or \"moving\"): {e}; domain.mesh = \
+             \"uniform\" runs the scene on the fixed grid"
         ))
-    })?;
-    let x = m.initial_nodes();
-    let film = scene.regularisation.film;
-    let h_u: Vec<f64> = deposit.cell_averages(x).iter().map(|d| d + film).collect();
-    let h_l = vec![scene.bed.thickness; h_u.len()];
-    let y0 = m.pack(&h_u, &h_l);
-    if !y0.iter().all(|v| v.is_finite()) {
-        return Err(RunError::Input(
-            "the moving mesh (domain.mesh = \"auto\" or \"moving\"): the initial cell contents \
-             overflow (bed.thickness or the deposit too large for f64 on this mesh); \
-             domain.mesh = \"uniform\" runs the scene on the fixed grid"
-                .into(),
-        ));
-    }
-    Ok((m, y0))
+    })
 }
 
 /// Hands whole-domain states to an inner observer (see [`Setup::expand`]).
@@ -332,7 +232,7 @@ pub struct Expand<'a, O: Observer + ?Sized> {
 
 impl<O: Observer + ?Sized> Observer for Expand<'_, O> {
     fn output(&mut self, t: f64, y: &[f64]) -> Result<(), String> {
-        if self.setup.mirror || self.setup.moving.is_some() {
+        if self.setup.mirror || self.setup.discretisation.node_count().is_some() {
             self.inner.output(t, &self.setup.expand(y))
         } else {
             self.inner.output(t, y)
@@ -373,9 +273,7 @@ pub fn integrator(scene: &Scene, dx: f64) -> Box<dyn Integrator> {
 }
 
 /// `solver.newton = "full"`: a Newton update above this error-weighted norm starts a full
-/// Newton solve. Figure 2 on the moving mesh (N = 2500, t = 1e5, whole refreshes;
-/// BENCHMARKS.md): 0.3 / 1 / 3 took 2 785 / 2 872 / 4 736 steps with 16 / 63 / 1 477 Newton
-/// failures.
+/// Newton solve (the measured choice: ARCHITECTURE.md, "Design notes").
 const FULL_NEWTON_THRESHOLD: f64 = 0.3;
 
 /// The integrator a scene asks for, BDF starting with step `h0` if given (resume).

@@ -4,7 +4,7 @@
 use super::checkpoint::{self, ResumePoint};
 use super::setup::{integrator_with_h0, Expand, RunError, Setup};
 use crate::analysis::diagnostics::{edge_warning, Diagnostics, DIAGNOSTICS};
-use crate::model::TwoLayerModel;
+use crate::model::UniformModel;
 use crate::output::{DiagnosticSpec, OutputError, RunFileSpec, RunWriter};
 use crate::scene::Scene;
 use levee_solvers::{Observer, Outcome, Problem, Statistics, Status};
@@ -117,7 +117,7 @@ struct FileObserver<'a> {
     guard: Option<(f64, String)>,
     /// `(t, max h_l)` at the output times, for the stage detection.
     max_h_l: Vec<(f64, f64)>,
-    /// Checkpoints of the full state (issue 5).
+    /// Checkpoints of the full state.
     checkpoint: checkpoint::Checkpointer,
 }
 
@@ -126,7 +126,7 @@ impl FileObserver<'_> {
     fn write(&mut self, t: f64, y: &[f64]) -> Result<(), OutputError> {
         let nodes = self.setup.mesh_nodes(y);
         let full = self.setup.expand(y);
-        let (h_u, h_l) = TwoLayerModel::unpack(&full);
+        let (h_u, h_l) = UniformModel::unpack(&full);
         let d = self.setup.diagnostics(self.scene, &full);
         self.writer
             .append_with_mesh(t, &h_u, &h_l, nodes.as_deref(), &d.values())?;
@@ -215,7 +215,7 @@ pub fn run_scene_from(
             geometry: setup.grid.geometry,
             dx: setup.grid.dx,
             trajectory: scene.output.trajectory,
-            mesh_nodes: setup.moving.as_ref().map(|m| m.cells() + 1),
+            mesh_nodes: setup.discretisation.node_count(),
             diagnostics: &names,
         })?,
         Some(_) => RunWriter::open_append(&path)?,
@@ -301,7 +301,7 @@ pub fn run_scene_from(
     let (ts, ms): (Vec<f64>, Vec<f64>) = obs.max_h_l.iter().copied().unzip();
     let stages = crate::analysis::stages::detect(&ts, &ms);
     // the latest full state, whatever happened
-    let (h_u, h_l) = TwoLayerModel::unpack(&setup.expand(&outcome.y));
+    let (h_u, h_l) = UniformModel::unpack(&setup.expand(&outcome.y));
     writer.write_final_state(outcome.t, &h_u, &h_l)?;
     // ... and a last checkpoint of it, with the step size and statistics reached
     let stats = checkpoint::add_stats(&baseline, &outcome.stats);

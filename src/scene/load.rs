@@ -252,6 +252,15 @@ impl Scene {
         Ok(scene)
     }
 
+    /// The scene of a command's `[SCENE] [--set SECTION.KEY=VALUE]...`: the file, or the
+    /// built-in default scene (`levee scene`) without one, with the overrides applied.
+    pub fn load(path: Option<&Path>, overrides: &[String]) -> Result<Scene, SceneError> {
+        match path {
+            Some(path) => Scene::from_file(path, overrides),
+            None => Scene::from_toml_str(super::DEFAULT_SCENE_TOML, overrides),
+        }
+    }
+
     /// Reads a scene file, applies `overrides` and validates the result. A
     /// relative `deposit.profile` given in the file is resolved against the
     /// file's directory (one given by an override stays relative to the

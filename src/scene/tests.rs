@@ -504,7 +504,7 @@ fn default_output_times_follow_t_end() {
 }
 
 /// `solver.newton = "auto"` takes full Newton solves on the moving mesh only (on the uniform grid
-/// they cost more time than they save, BENCHMARKS.md); an explicit choice is kept.
+/// they cost more time than they save, ARCHITECTURE.md "Design notes"); an explicit choice is kept.
 #[test]
 fn auto_newton_is_full_on_the_moving_mesh_only() {
     let scene = |sets: &[&str]| {

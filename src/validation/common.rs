@@ -2,7 +2,7 @@
 //! wall-time accounting, and grid-comparison helpers (L1 distances, restriction, orders).
 
 use super::cases::Case;
-use crate::model::TwoLayerModel;
+use crate::model::UniformModel;
 use crate::run::Setup;
 use crate::scene::{Scene, DEFAULT_SCENE_TOML};
 use levee_solvers::{Integrator, Observer, Outcome, Problem, Statistics};
@@ -146,13 +146,13 @@ pub fn l1_distance(a: &[f64], b: &[f64], dx: f64) -> f64 {
 /// Restrict a state on a grid of `kN` cells to `N` cells by averaging runs of `k` (exact for
 /// cell averages when the coarse faces are every `k`-th fine face).
 pub fn restrict(fine: &[f64], k: usize) -> Vec<f64> {
-    let (u, l) = TwoLayerModel::unpack(fine);
+    let (u, l) = UniformModel::unpack(fine);
     let avg = |v: &[f64]| -> Vec<f64> {
         v.chunks(k)
             .map(|c| c.iter().sum::<f64>() / k as f64)
             .collect()
     };
-    TwoLayerModel::pack(&avg(&u), &avg(&l))
+    UniformModel::pack(&avg(&u), &avg(&l))
 }
 
 /// Observed order from differences on three successive grids (ratio 2).

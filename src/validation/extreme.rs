@@ -1,4 +1,4 @@
-//! The stiff and extreme-case suite (issue 5): the scenes of `validation/extreme/`, each run to
+//! The stiff and extreme-case suite: the scenes of `validation/extreme/`, each run to
 //! its end time (or until it stops), with what it cost and how well it kept the physics.
 //!
 //! For every case the table gives the wall time, accepted and rejected steps, Newton failures,
@@ -7,7 +7,8 @@
 //! failure). A case that stops early gets a diagnosis: how it stopped, where, the step-size
 //! history before the stop and the state at the stop.
 //!
-//! `levee extreme --out DIR` runs the suite and writes `DIR/EXTREME.md`.
+//! `levee extreme --out DIR` (`crate::commands::extreme`) runs the suite and writes
+//! `DIR/EXTREME.md`.
 
 use crate::run::Setup;
 use crate::scene::Scene;
@@ -15,7 +16,6 @@ use levee_solvers::{Observer, Statistics, Status};
 use std::collections::VecDeque;
 use std::fmt::Write as _;
 use std::ops::ControlFlow;
-use std::path::Path;
 use std::time::Instant;
 
 /// One case of the suite: a scene file of `validation/extreme/`, embedded in the binary.
@@ -292,72 +292,6 @@ pub fn markdown(results: &[(ExtremeCase, CaseResult)]) -> String {
     s
 }
 
-/// Run the cases whose names contain one of `only` (all when empty), each with the overrides
-/// `set` (e.g. `domain.mesh="moving"`), rewriting `out_dir/EXTREME.md` after every case so a
-/// partial run leaves its rows. Progress on stderr.
-pub fn run_cases(
-    out_dir: &Path,
-    only: &[String],
-    set: &[String],
-    wall_limit_s: f64,
-) -> Result<String, String> {
-    std::fs::create_dir_all(out_dir)
-        .map_err(|e| format!("cannot create {}: {e}", out_dir.display()))?;
-    let report = out_dir.join("EXTREME.md");
-    let header = format!(
-        "## Stiff and extreme cases\n\nEach scene of `validation/extreme/` run by \
-         `levee extreme` (BDF, in memory) at commit {}. Δmass: relative change of ∫h dx from \
-         t = 0 to the last state; min h: smallest value at any accepted step. Wall times are \
-         on a 2-core machine, one case at a time (other jobs may have shared it).{}\n\n",
-        crate::validation::report::git_revision(),
-        if set.is_empty() {
-            String::new()
-        } else {
-            format!(" Every case with `--set {}`.", set.join(" --set "))
-        }
-    );
-    let mut results = Vec::new();
-    for case in CASES {
-        if !only.is_empty() && !only.iter().any(|o| case.name.contains(o.as_str())) {
-            continue;
-        }
-        let scene = case.scene_with(set)?;
-        eprintln!(
-            "extreme: {} (N = {}, t_end = {:e}) ...",
-            case.name,
-            scene.cells(),
-            scene.t_end
-        );
-        // a scene the model refuses (e.g. a moving mesh that cannot be laid out) is a row too
-        let r = run_case(case.name, &scene, wall_limit_s).unwrap_or_else(|e| CaseResult {
-            name: case.name.to_string(),
-            cells: scene.cells(),
-            t_end: scene.t_end,
-            status: Status::InvalidProblem(e.clone()),
-            t_reached: 0.0,
-            wall_seconds: 0.0,
-            stats: Statistics::default(),
-            mass_change: (0.0, 0.0),
-            min_h_u: f64::NAN,
-            min_h_l: f64::NAN,
-            diagnosis: e,
-        });
-        eprintln!(
-            "extreme: {}: {} at t = {:.3e}, {:.1} s, {} steps",
-            case.name,
-            r.status.tag(),
-            r.t_reached,
-            r.wall_seconds,
-            r.stats.steps
-        );
-        results.push((*case, r));
-        let text = format!("{header}{}", markdown(&results));
-        std::fs::write(&report, &text)
-            .map_err(|e| format!("cannot write {}: {e}", report.display()))?;
-    }
-    Ok(format!("{header}{}", markdown(&results)))
-}
-
 /// Whether an `EXTREME.md` text has a row for every case (a stopped run leaves fewer).
 pub fn is_complete(text: &str) -> bool {
     CASES.iter().all(|c| {
@@ -366,14 +300,10 @@ pub fn is_complete(text: &str) -> bool {
     })
 }
 
-/// Run the whole suite, write `out_dir/EXTREME.md`, and return its markdown.
-pub fn run_extreme_suite(out_dir: &Path) -> Result<String, String> {
-    run_cases(out_dir, &[], &[], CASE_WALL_LIMIT_S)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::path::Path;
 
     #[test]
     fn every_case_parses_and_is_described() {

@@ -8,12 +8,12 @@
 //! crest position at the end. Wall time and steps come from the same run.
 
 use super::common::{l1_distance, restrict};
-use super::plots::Plot;
 use super::report::{Table, Val};
 use crate::model::grid::uniform_edges;
 use crate::model::remap::remap;
-use crate::model::TwoLayerModel;
+use crate::model::UniformModel;
 use crate::output::RunFile;
+use crate::plot::Plot;
 use crate::run::solve_in_memory;
 use crate::scene::{MeshKind, Scene};
 use std::path::Path;
@@ -43,7 +43,7 @@ impl Reference {
                 .position(|&s| (s - t).abs() <= 1e-9 * t.abs().max(1.0))
                 .ok_or_else(|| format!("{}: no output at t = {t}", path.display()))?;
             let (_, u, l) = RunFile::trajectory_row(path, i).map_err(|e| e.to_string())?;
-            states.push(TwoLayerModel::pack(&u, &l));
+            states.push(UniformModel::pack(&u, &l));
             last_index = i;
         }
         let last = run
@@ -70,8 +70,8 @@ impl Reference {
         if self.cells % cells == 0 {
             return restrict(&self.states[i], self.cells / cells);
         }
-        let (u, l) = TwoLayerModel::unpack(&self.states[i]);
-        TwoLayerModel::pack(
+        let (u, l) = UniformModel::unpack(&self.states[i]);
+        UniformModel::pack(
             &remap(&self.nodes, &u, nodes),
             &remap(&self.nodes, &l, nodes),
         )
@@ -151,7 +151,7 @@ pub fn run_one(
     })
 }
 
-fn mesh_name(m: MeshKind) -> &'static str {
+pub fn mesh_name(m: MeshKind) -> &'static str {
     match m {
         MeshKind::Uniform => "uniform",
         MeshKind::Moving => "moving",
@@ -253,69 +253,6 @@ pub fn report(rows: &[MeshRow], reference: &Reference) -> (Table, Plot) {
     (table, plot)
 }
 
-/// What a mesh study runs: the scene, cell counts and meshes, and the reference file and its
-/// comparison times.
-pub struct MeshStudy {
-    pub scene: Scene,
-    pub cells: Vec<usize>,
-    pub meshes: Vec<MeshKind>,
-    pub reference: std::path::PathBuf,
-    pub times: Vec<f64>,
-}
-
-/// `levee converge --mesh-study`: every mesh × cell count, written to `out/MESH_STUDY.md` (with
-/// CSV and PNG) as each run finishes, so a stopped study keeps what it did.
-pub fn mesh_study_command(
-    study: &MeshStudy,
-    out: &Path,
-    command: &str,
-    log: &mut dyn FnMut(&str),
-) -> Result<Vec<MeshRow>, String> {
-    let MeshStudy {
-        scene,
-        cells,
-        meshes,
-        reference: reference_path,
-        times,
-    } = study;
-    let reference = Reference::read(reference_path, times)?;
-    std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
-    let mut rows = Vec::new();
-    for &n in cells.iter() {
-        for &mesh in meshes.iter() {
-            let r = run_one(scene, mesh, n, &reference)?;
-            log(&format!(
-                "{} N = {n}: {} steps, {:.2} s, L1/V {:?}, below_spill {:.4}",
-                mesh_name(mesh),
-                r.steps,
-                r.wall,
-                r.errors,
-                r.below_spill
-            ));
-            rows.push(r);
-            let (table, plot) = report(&rows, &reference);
-            let md = format!(
-                "# Moving mesh against the uniform grid\n\nCommand: `{command}` (commit {}).\n\
-                 Reference: `{}` ({} cells). Errors: L1 of both layers over the deposit volume \
-                 against the reference averaged onto each run's output grid; Δ: run minus \
-                 reference at t = {}.\n\n{}\n![work-precision](mesh_study.png)\n",
-                super::report::git_revision(),
-                reference_path.display(),
-                reference.cells,
-                times.last().copied().unwrap_or(f64::NAN),
-                table.markdown()
-            );
-            let write = |name: &str, text: &str| {
-                std::fs::write(out.join(name), text).map_err(|e| format!("{name}: {e}"))
-            };
-            write("MESH_STUDY.md", &md)?;
-            write("mesh_study.csv", &table.csv())?;
-            super::plots::render(&plot, &out.join(&plot.file))?;
-        }
-    }
-    Ok(rows)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -327,7 +264,7 @@ mod tests {
             cells: 10,
             nodes: (0..=10).map(|i| -1.0 + 0.2 * i as f64).collect(),
             times: vec![1.0],
-            states: vec![TwoLayerModel::pack(&u, &[1.0; 10])],
+            states: vec![UniformModel::pack(&u, &[1.0; 10])],
             last: Vec::new(),
         }
     }
@@ -336,7 +273,7 @@ mod tests {
     fn a_reference_is_averaged_onto_cells_that_do_not_nest() {
         let r = reference();
         let nodes: Vec<f64> = (0..=4).map(|i| -1.0 + 0.5 * i as f64).collect();
-        let (u, l) = TwoLayerModel::unpack(&r.state_on(0, &nodes));
+        let (u, l) = UniformModel::unpack(&r.state_on(0, &nodes));
         // the first cell [−1, −0.5]: fine cells 0 and 1 whole, half of cell 2
         assert!((u[0] - (0.0 * 0.2 + 1.0 * 0.2 + 2.0 * 0.1) / 0.5).abs() < 1e-14);
         // the integral is kept, and a constant stays constant
@@ -349,7 +286,7 @@ mod tests {
     fn nesting_cells_take_whole_fine_cells() {
         let r = reference();
         let nodes: Vec<f64> = (0..=5).map(|i| -1.0 + 0.4 * i as f64).collect();
-        let (u, _) = TwoLayerModel::unpack(&r.state_on(0, &nodes));
+        let (u, _) = UniformModel::unpack(&r.state_on(0, &nodes));
         assert_eq!(u, vec![0.5, 2.5, 4.5, 6.5, 8.5]);
     }
 }

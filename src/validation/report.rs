@@ -1,7 +1,7 @@
 //! Results of the cases as data, and the report: `REPORT.md`, one CSV per table, PNG plots.
 
 use super::cases::{Bound, Case};
-use super::plots::{self, Plot};
+use crate::plot::{render, Plot};
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -218,7 +218,7 @@ pub fn write_report(
             write(dir, &format!("{}.csv", t.name), &t.csv())?;
         }
         for p in &r.plots {
-            if let Err(e) = plots::render(p, &dir.join(&p.file)) {
+            if let Err(e) = render(p, &dir.join(&p.file)) {
                 md += &format!("(plot {} not drawn: {e})\n\n", p.file);
             }
         }

@@ -109,8 +109,8 @@ pub fn provenance_table(kept: &[SavedCase], what: &str) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::plot::Plot;
     use crate::validation::cases::Bound;
-    use crate::validation::plots::Plot;
     use crate::validation::report::{Table, Val};
 
     #[test]

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Issue 14: the two KT local speeds against fine-grid references (figure-2 scene).
+"""The two KT local speeds against fine-grid references (figure-2 scene).
 
 Reads the run files written by `levee run` (see README.md next to this script for the exact
 commands) and prints, per local speed and grid: the profile L1 error over the deposit volume

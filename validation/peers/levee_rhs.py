@@ -9,7 +9,7 @@ This mirrors, operation for operation, the Rust code it copies:
   ``dM_g/dh_u`` and ``h_u^3``, all with negative thicknesses counted as 0;
 * ``src/model/physics/flux.rs`` -- the Kurganov-Tadmor central-upwind face flux with the minmod
   limiter and the central free-surface slope ``s = (H_{j+1} - H_j)/dx``;
-* ``src/model/two_layer.rs`` -- the cell-centred grid on [-X, X], one mirror ghost cell at each end
+* ``src/model/uniform/mod.rs`` -- the cell-centred grid on [-X, X], one mirror ghost cell at each end
   (the face stencil uses cells j-1 .. j+2), zero flux through the two end faces, the
   interleaved state ``(h_u0, h_l0, h_u1, h_l1, ...)`` and
   ``dh_j/dt = -(Q_{j+1/2} - Q_{j-1/2}) / dx``;
@@ -202,7 +202,7 @@ def viscous_mobility(u):
 
 
 # ---------------------------------------------------------------------------------------------
-# face flux (src/model/physics/flux.rs) and the semi-discrete system (src/model/two_layer.rs)
+# face flux (src/model/physics/flux.rs) and the semi-discrete system (src/model/uniform/mod.rs)
 # ---------------------------------------------------------------------------------------------
 
 

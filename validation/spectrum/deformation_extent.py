@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Where a run has deformed the bed, at chosen output times (BENCHMARKS.md "Session 12").
+"""Where a run has deformed the bed, at chosen output times (docs/results.md, "Rigid bed: why the steps grow with N").
 
 For each requested time (the nearest output of `/trajectory/t`), prints the x > 0 extent of
 the output-grid cells with |h_l - 1| > THRESHOLD, the deepest dip and highest bulge of h_l

@@ -1,13 +1,13 @@
 #!/usr/bin/env python3
 """Write huppert.csv: Huppert's (1982) similarity profile at t0 = 1 (V = 1, alpha = 1), the
 exact solution of validation/REPORT.md section 1 (the formula of src/validation/huppert.rs), as a `deposit.profile` for the figure-2
-scene (BENCHMARKS.md "Session 11": a rigid-bed current without the triangle's waiting time).
+scene (docs/results.md, "Rigid bed: why the steps grow with N": a rigid-bed current without the triangle's waiting time).
 
     python3 huppert_profile.py [OUT.csv]
 
 It rounds eta_f to 0.931074, so the profile is 3e-7 off the library's (`Huppert::new(1.0,
-1.0)`), and the step counts of BENCHMARKS.md are those of this file: from the library's profile
-the rigid-bed run takes 551 / 1 119 steps at N = 250 / 2000 against 561 / 1 127 (session 12).
+1.0)`), and the step counts of docs/results.md are those of this file: from the library's profile
+the rigid-bed run takes 551 / 1 119 steps at N = 250 / 2000 against 561 / 1 127 (at bbc9f13).
 """
 import sys
 

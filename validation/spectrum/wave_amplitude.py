@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Grid-scale wave in the liquid interior of a moving-mesh run (BENCHMARKS.md "Session 11").
+"""Grid-scale wave in the liquid interior of a moving-mesh run (docs/results.md, "Rigid bed: why the steps grow with N").
 
 Reads the last checkpoint's model state (`/checkpoint/*/model_state`: per cell q_u, q_l and
 its right node, whole domain [-X, X]) of a levee HDF5 file and prints, over the left half's

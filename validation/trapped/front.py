@@ -1,5 +1,5 @@
 """Liquid front of run files: liquid_extent over time and, on the final profile, the largest |x|
-where h_u exceeds the film by 1e-4 / 1e-6 / 1e-7 (issue 14: is the domain wide enough?).
+where h_u exceeds the film by 1e-4 / 1e-6 / 1e-7 (is the domain wide enough?).
 
 usage: python3 front.py "DIR/*.h5" ..."""
 import h5py, numpy as np, sys, glob

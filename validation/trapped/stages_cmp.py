@@ -1,4 +1,4 @@
-"""Stage-by-stage comparison of alpha = 1 and 10 (issue 14, item 3).
+"""Stage-by-stage comparison of alpha = 1 and 10.
 
 usage: python3 stages_cmp.py FILE_ALPHA1.h5 FILE_ALPHA10.h5
 Reads the levee run files (diagnostics, /solver stage times, trajectory profiles)."""

@@ -1,6 +1,6 @@
 //! Banded LU with partial pivoting (LAPACK `dgbtf2`/`dgbtrs`) for the Newton matrix.
 //!
-//! levee's Jacobian is block-pentadiagonal with 2×2 blocks: 5 sub- and 5 super-diagonals.
+//! Jacobians of one-dimensional stencils are narrow-banded (a few sub- and super-diagonals).
 //! A general sparse LU spends most of its time on bookkeeping for such a matrix; the banded
 //! factorisation costs `n · kl · (kl + ku)` flops with contiguous memory. The bandwidths are
 //! read from the sparsity pattern once; a matrix that is not narrow-banded is still solved
@@ -71,9 +71,9 @@ impl BandedLu {
 
     /// Keep the diagonal as the pivot while it is at least `threshold` (in (0, 1]) of the
     /// largest entry below it in its column. A row interchange lets the factor's upper
-    /// triangle reach `kl` columns further, up to twice the work of a column; levee's Newton
-    /// matrices have their largest entry off the diagonal in most columns (81 % of columns
-    /// interchanged on the figure-2 scene), mostly by less than a factor 1000.
+    /// triangle reach `kl` columns further, up to twice the work of a column. Newton matrices
+    /// whose largest entry is off the diagonal in most columns, but by a bounded factor, then
+    /// keep most of their diagonal pivots.
     pub fn with_pivot_threshold(mut self, threshold: f64) -> Self {
         self.pivot_threshold = threshold;
         self

@@ -55,10 +55,10 @@ pub struct BdfSettings {
     pub max_growth: f64,
     /// Steps between Newton matrix updates (default 1; diffsol's is 20).
     ///
-    /// A stiff system whose Jacobian changes sharply with the state — the regularised yield
-    /// threshold of levee switches on across a slope change of √δ — makes modified Newton with
-    /// a stale matrix fail and cut the step. Refreshing every step cost 6× fewer steps and 4×
-    /// less time on the figure-2 scene (Δx = 0.02, t = 100; see BENCHMARKS.md).
+    /// A stiff system whose Jacobian changes sharply with the state (a regularised switch that
+    /// turns on across a small change of the state) makes modified Newton with a stale matrix
+    /// fail and cut the step; a matrix refreshed every step avoids that (the measurement is in
+    /// levee's ARCHITECTURE.md, "Design notes").
     pub update_jacobian_after_steps: usize,
     /// Steps between fresh Jacobian evaluations (default 1; diffsol's is 50).
     pub update_rhs_jacobian_after_steps: usize,
@@ -75,10 +75,10 @@ pub struct BdfSettings {
 }
 
 /// The default [`BdfSettings::pivot_threshold`]: UMFPACK's for its symmetric strategy (which
-/// prefers the diagonal). Partial pivoting interchanged rows in 81 % of the columns of the
-/// figure-2 scene's Newton matrices, doubling the factors' reach; with 0.1 / 0.01 / 1e-3 /
-/// 1e-4, 59 / 35 / 3.0 / 1.3 % of the columns (N = 2000, t = 1e5; `levee bench`, back to
-/// back: LU 2.42 s at 1, 1.43 s at 1e-3; BENCHMARKS.md "Session 9").
+/// prefers the diagonal). Each row interchange lets the upper factor reach further, up to twice
+/// a column's work; keeping the diagonal while it is not much smaller than the largest entry
+/// below it interchanges far fewer rows and bounds the multipliers by 1/threshold (the
+/// measurement is in levee's ARCHITECTURE.md, "Design notes").
 pub const PIVOT_THRESHOLD: f64 = 1e-3;
 
 impl Default for BdfSettings {

@@ -49,26 +49,22 @@ pub(crate) type SharedTrace = Rc<RefCell<Trace>>;
 
 /// The inner solve stops when its update is below this many times diffsol's Newton tolerance:
 /// diffsol's own next iteration, at the returned point with the matrix refreshed there, then
-/// converges it (quadratically). Measured on the figure-2 scene (N = 2500, t = 1e5): factor 1
-/// took 2 756 steps and 9 744 Jacobians, 10 took 2 808 and 8 259, 100 took 3 017 steps with
-/// 167 Newton failures.
+/// converges it (quadratically). A tighter factor costs Jacobians, a looser one Newton failures
+/// (levee's ARCHITECTURE.md, "Design notes").
 pub(crate) const INNER_TOLERANCE_FACTOR: f64 = 10.0;
 
 /// After the first, the inner solve's matrices are refreshed only where the iterate moved from
 /// `x_k` by more than this many error weights (`atol + rtol |y|`;
-/// [`crate::OdeSystem::jacobian_update_inplace`]): the switch is local. Figure 2 (N = 2500,
-/// moving): every refresh whole 2 785 steps, 11.7 s (Jacobian 6.9 s); 1 / 3 / 10 / 30: 2 796 /
-/// 2 774 / 2 860 / 3 761 steps, 9 093 / 9 181 / 10 196 / 15 833 LUs; at 3 8.8 s (Jacobian
-/// 3.5 s). A Jacobian kept across inner solves (refreshed from a whole one every 5 solves)
-/// recomputed nearly every node and saved nothing.
+/// [`crate::OdeSystem::jacobian_update_inplace`]): the switch is local, so a partial refresh
+/// touches few unknowns. A looser tolerance leaves the matrix stale and costs steps; a Jacobian
+/// kept across inner solves would recompute nearly everything anyway (levee's ARCHITECTURE.md,
+/// "Design notes").
 pub(crate) const PARTIAL_REFRESH: f64 = 3.0;
 
 /// Linear solves whose update has an error-weighted norm up to this keep the system's
-/// invariants exactly ([`NewtonLu::keep_invariants`]). The α = 1e3 extreme case (N = 1000,
-/// t = 1e5): without, volume changes −3.8e-12 / +2.5e-12 (4 401 steps, 431 Newton failures);
-/// every update mended, −2.2e-15 but 5 790 steps and 1 438 failures (the wild updates of
-/// diverging iterations, with invariant errors up to 7 % of their size, made worse); below 1,
-/// −1.0e-14 / +1.8e-16 in 4 092 steps with 236 failures.
+/// invariants exactly ([`NewtonLu::keep_invariants`]). Only converging updates are mended: the
+/// wild updates of diverging iterations carry large invariant errors, and mending them makes
+/// those iterations worse (levee's ARCHITECTURE.md, "Design notes").
 pub(crate) const KEEP_INVARIANTS_BELOW: f64 = 1.0;
 
 /// Settings of the inner Newton solve.

@@ -41,15 +41,19 @@
 //! **Jacobian.** Every node `i` contributes three functions, `F_u, F_l, V`, of the 13 unknowns
 //! of cells `i−2 … i+1` and nodes `i−2 … i+2`; they are written once in generic [`Real`]
 //! arithmetic (the right-hand side) and differentiated exactly in two stages: each layer's
-//! face states by hand over its 9 unknowns ([`crate::model::moving_faces`]), then the flux and
+//! face states by hand over its 9 unknowns ([`faces`]), then the flux and
 //! the node velocity on `Dual<8>` over the states and the middle nodes, chained. On
 //! `Dual<13>` throughout, the Jacobian cost a third more. The pattern is a band of ±8.
 
-pub use crate::model::mesh_layout::{MeshLayout, NodeKind};
-use crate::model::moving_faces::{node, WindowGeometry, LOCAL};
+pub mod build;
+pub mod faces;
+pub mod layout;
+
+use crate::model::generic_rhs::GenericRhs;
 use crate::model::physics::flux::{kt_flux, FaceStates, FluxParams, STENCIL};
 use crate::model::physics::real::{Dual, Real};
-use crate::model::two_layer::GenericRhs;
+use faces::{node, WindowGeometry, LOCAL};
+pub use layout::{MeshLayout, NodeKind};
 use levee_solvers::{JacobianPattern, LinearInvariant, OdeSystem};
 
 /// Unknowns per cell: `q_u`, `q_l`, right node.
@@ -561,5 +565,4 @@ impl MovingMeshModel {
 }
 
 #[cfg(test)]
-#[path = "moving_mesh_tests.rs"]
 mod tests;

@@ -9,41 +9,44 @@ use toml::{Table, Value};
 pub const CASE_FILES: [(&str, &str); 11] = [
     (
         "huppert",
-        include_str!("../../validation/cases/huppert.toml"),
+        include_str!("../../../validation/cases/huppert.toml"),
     ),
     (
         "huppert_axisym",
-        include_str!("../../validation/cases/huppert_axisym.toml"),
+        include_str!("../../../validation/cases/huppert_axisym.toml"),
     ),
-    ("stage1", include_str!("../../validation/cases/stage1.toml")),
+    (
+        "stage1",
+        include_str!("../../../validation/cases/stage1.toml"),
+    ),
     (
         "conservation",
-        include_str!("../../validation/cases/conservation.toml"),
+        include_str!("../../../validation/cases/conservation.toml"),
     ),
     (
         "conservation_axisym",
-        include_str!("../../validation/cases/conservation_axisym.toml"),
+        include_str!("../../../validation/cases/conservation_axisym.toml"),
     ),
     (
         "symmetry",
-        include_str!("../../validation/cases/symmetry.toml"),
+        include_str!("../../../validation/cases/symmetry.toml"),
     ),
     (
         "jacobian",
-        include_str!("../../validation/cases/jacobian.toml"),
+        include_str!("../../../validation/cases/jacobian.toml"),
     ),
     (
         "bdf_vs_rk4",
-        include_str!("../../validation/cases/bdf_vs_rk4.toml"),
+        include_str!("../../../validation/cases/bdf_vs_rk4.toml"),
     ),
-    ("grid", include_str!("../../validation/cases/grid.toml")),
+    ("grid", include_str!("../../../validation/cases/grid.toml")),
     (
         "regularisation",
-        include_str!("../../validation/cases/regularisation.toml"),
+        include_str!("../../../validation/cases/regularisation.toml"),
     ),
     (
         "converged_alpha",
-        include_str!("../../validation/cases/converged_alpha.toml"),
+        include_str!("../../../validation/cases/converged_alpha.toml"),
     ),
 ];
 

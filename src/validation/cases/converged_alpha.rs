@@ -1,16 +1,16 @@
 //! Case 9 (full mode only): the converged trapped fraction of one fig-8a point at two values of
-//! α (issue 14). Each α runs on a sequence of moving meshes and of uniform grids on a domain
+//! α. Each α runs on a sequence of moving meshes and of uniform grids on a domain
 //! wide enough that no film reaches a wall; each sequence is extrapolated (Richardson, with
 //! Roache's GCI as error bar, [`crate::analysis::richardson`]), the two limits are compared
 //! (the cross-check that both discretisations converge to the same value), and so is the α gap
 //! with its error bar.
 
-use super::cases::Case;
-use super::common::scene_for;
-use super::plots::Plot;
-use super::report::{CaseResult, Table, Val};
+use super::Case;
 use crate::analysis::richardson::{estimate, Estimate};
+use crate::plot::Plot;
 use crate::run::solve_in_memory;
+use crate::validation::common::scene_for;
+use crate::validation::report::{CaseResult, Table, Val};
 
 /// One run of the case: its grid, trapped fraction and cost.
 struct Run {

@@ -6,16 +6,16 @@
 //! (`x > 0`, mirrored) differs only by the `Q/r` term, so early on the two runs drift apart by
 //! about `∫ Q/r dt`, largest near the axis where `1/r` is.
 
-use super::cases::Case;
-use super::common::{scene_with, solve};
-use super::report::{CaseResult, Table, Val};
-use crate::model::TwoLayerModel;
+use super::Case;
+use crate::model::UniformModel;
 use crate::run::integrator;
+use crate::validation::common::{scene_with, solve};
+use crate::validation::report::{CaseResult, Table, Val};
 
 /// Max over cells of `|H_a − H_b|` and the position where it is reached.
 fn max_diff(x: &[f64], a: &[f64], b: &[f64]) -> (f64, f64) {
     let surface = |y: &[f64]| {
-        let (u, l) = TwoLayerModel::unpack(y);
+        let (u, l) = UniformModel::unpack(y);
         u.iter().zip(&l).map(|(u, l)| u + l).collect::<Vec<f64>>()
     };
     let (ha, hb) = (surface(a), surface(b));
@@ -44,7 +44,7 @@ pub fn run(case: &Case) -> Result<CaseResult, String> {
     }
     let y0 = setup.y0();
     let d0 = setup.diagnostics(&scene, &y0);
-    let grid = &setup.model.grid;
+    let grid = setup.solved_grid();
     let dx = grid.dx;
     let mut table = Table::new(
         "conservation_axisym",
@@ -69,7 +69,7 @@ pub fn run(case: &Case) -> Result<CaseResult, String> {
         dl = dl.max(cl.abs());
         min_u = min_u.min(d.min_h_u);
         min_l = min_l.min(d.min_h_l);
-        let (u, l) = TwoLayerModel::unpack(y);
+        let (u, l) = UniformModel::unpack(y);
         let h: Vec<f64> = u.iter().zip(&l).map(|(u, l)| u + l).collect();
         let slopes: Vec<f64> = h.windows(2).map(|w| ((w[1] - w[0]) / dx).abs()).collect();
         let max_slope = slopes.iter().copied().fold(0.0, f64::max);
@@ -111,8 +111,12 @@ pub fn run(case: &Case) -> Result<CaseResult, String> {
     let (diff, where_r) = max_diff(&grid.x, a, p);
     // the Q/r term integrated in time along the axisymmetric run (trapezoids over t = 0 and
     // the outputs up to t_stage1): to first order the difference of the two runs' surfaces
+    let model = setup
+        .discretisation
+        .uniform()
+        .ok_or("conservation_axisym: the case runs on the uniform grid")?;
     let q_over_r = |y: &[f64]| -> Vec<f64> {
-        let (qu, ql) = setup.model.fluxes(y);
+        let (qu, ql) = model.fluxes(y);
         (0..grid.cells())
             .map(|j| 0.5 * (qu[j] + qu[j + 1] + ql[j] + ql[j + 1]) / grid.x[j])
             .collect()

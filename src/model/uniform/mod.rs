@@ -12,6 +12,7 @@
 //! [`crate::model::physics::real`]); its pattern, a block-pentadiagonal band of 2×2 blocks
 //! (cells `j−2 … j+2`), is fixed and covers every limiter and yield branch.
 
+use crate::model::generic_rhs::GenericRhs;
 use crate::model::grid::Grid;
 use crate::model::physics::flux::{face_flux, FluxParams, STENCIL};
 use crate::model::physics::real::{Dual, Real};
@@ -19,7 +20,7 @@ use levee_solvers::{JacobianPattern, LinearInvariant, OdeSystem};
 
 /// The semi-discrete two-layer model on a grid.
 #[derive(Debug, Clone)]
-pub struct TwoLayerModel {
+pub struct UniformModel {
     pub grid: Grid,
     pub flux: FluxParams,
     /// First stored row of each column (column-major band).
@@ -30,7 +31,7 @@ pub struct TwoLayerModel {
 /// Cells spanned by the Jacobian band on each side.
 const BAND: usize = 2;
 
-impl TwoLayerModel {
+impl UniformModel {
     pub fn new(grid: Grid, flux: FluxParams) -> Self {
         let n = grid.cells();
         let mut col_ptr = Vec::with_capacity(2 * n + 1);
@@ -51,7 +52,7 @@ impl TwoLayerModel {
             col_ptr,
             row_idx,
         };
-        TwoLayerModel {
+        UniformModel {
             grid,
             flux,
             first_row,
@@ -104,13 +105,7 @@ impl TwoLayerModel {
     }
 }
 
-/// A right-hand side written once in generic [`Real`] arithmetic: `f64` is
-/// [`OdeSystem::rhs_inplace`], double-double the finite-difference oracle of the Jacobian check.
-pub trait GenericRhs {
-    fn rhs_generic<R: Real>(&self, y: &[R], dydt: &mut [R]);
-}
-
-impl GenericRhs for TwoLayerModel {
+impl GenericRhs for UniformModel {
     fn rhs_generic<R: Real>(&self, y: &[R], dydt: &mut [R]) {
         let n = self.cells();
         let g = &self.grid;
@@ -132,7 +127,7 @@ impl GenericRhs for TwoLayerModel {
     }
 }
 
-impl TwoLayerModel {
+impl UniformModel {
     /// Fluxes `Q` (not weighted by the face area) at every face, `N + 1` values per layer
     /// including the zero end faces (diagnostics and tests).
     pub fn fluxes(&self, y: &[f64]) -> (Vec<f64>, Vec<f64>) {
@@ -153,7 +148,7 @@ impl TwoLayerModel {
     }
 }
 
-impl OdeSystem for TwoLayerModel {
+impl OdeSystem for UniformModel {
     fn len(&self) -> usize {
         2 * self.cells()
     }

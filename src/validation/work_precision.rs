@@ -9,8 +9,8 @@
 //! labelled as such.
 
 use super::common::{l1_distance, log_times, solve_setup, Solved};
-use super::plots::Plot;
 use super::report::{CaseResult, Table, Val};
+use crate::plot::Plot;
 use crate::run::Setup;
 use crate::scene::Scene;
 use levee_solvers::sdirk::{Sdirk, SdirkSettings};
@@ -119,7 +119,7 @@ pub fn run_study(cfg: &StudyConfig, log: &mut dyn FnMut(&str)) -> Result<CaseRes
     let scene = &cfg.scene;
     let setup = Setup::new(scene).map_err(|e| e.to_string())?;
     let y0 = setup.y0();
-    let dx = setup.model.grid.dx;
+    let dx = setup.solved_grid().dx;
     let v = setup.initial.deposit_volume;
     let t_end = scene.t_end;
     let times = log_times(t_end * 1e-3, t_end, 4);
@@ -378,7 +378,7 @@ pub fn run_study(cfg: &StudyConfig, log: &mut dyn FnMut(&str)) -> Result<CaseRes
          rms = RMS of E over the {} log-spaced output times {:.3e} … {t_end}. BDF and SDIRK atol = rtol/100. \
          Timing: best of {} for runs under {} s, else one run; another job may have shared the 2 \
          cores, inflating wall times.",
-        setup.model.cells(),
+        setup.solved_grid().cells(),
         cfg.ref_tol,
         r.steps,
         reference.wall,
@@ -418,49 +418,4 @@ fn bdf_wall_at(pts: &[(f64, f64)], target: f64) -> (f64, String) {
          ratio is an upper bound"
             .into(),
     )
-}
-
-/// Studies for `levee converge`: the default study when no scene and no overrides are given,
-/// else one study on the scene (the default scene with `set` if `scene` is `None`). `None`
-/// options keep the defaults of [`StudyConfig::new`].
-pub fn studies_from_args(
-    scene: Option<&std::path::Path>,
-    set: &[String],
-    methods: Option<Vec<String>>,
-    tolerances: Option<Vec<f64>>,
-    rk4_factors: Option<Vec<f64>>,
-    repeats: usize,
-) -> Result<Vec<StudyConfig>, String> {
-    let mut studies = if scene.is_none() && set.is_empty() {
-        default_studies()?
-    } else {
-        let sc = match scene {
-            Some(p) => Scene::from_file(p, set).map_err(|e| e.to_string())?,
-            None => super::common::scene_with(set)?,
-        };
-        let label = format!("{}_dx{}_t{}", sc.name, sc.dx(), sc.t_end);
-        vec![StudyConfig::new(&label, sc)]
-    };
-    for s in &mut studies {
-        if let Some(m) = &methods {
-            for name in m {
-                if !["bdf", "rk4", "tr-bdf2", "esdirk34"].contains(&name.as_str()) {
-                    return Err(format!(
-                        "unknown method `{name}` (bdf, rk4, tr-bdf2, esdirk34)"
-                    ));
-                }
-            }
-            // the long implicit-only study never runs RK4 beyond its extrapolation probe
-            s.methods = m.clone();
-        }
-        if let Some(t) = &tolerances {
-            s.tolerances = t.clone();
-            s.sdirk_tolerances = t.clone();
-        }
-        if let Some(f) = &rk4_factors {
-            s.rk4_factors = f.clone();
-        }
-        s.repeats = repeats.max(1);
-    }
-    Ok(studies)
 }

@@ -1,10 +1,10 @@
-//! PNG line plots with plotters (bitmap backend, text by ab_glyph with the font embedded in
-//! the binary, also used by `crate::commands::plot`).
+//! Line and marker charts of named series (the validation report's plots, `levee bench`'s
+//! scaling plot). A [`Plot`] is plain data, so a report can keep it on disk and draw it again.
 //! Log axes are drawn as log10 of the data on linear axes, labelled `log10(...)`.
 
+use super::font::font;
 use plotters::prelude::*;
 use std::path::Path;
-use std::sync::OnceLock;
 
 /// A line plot (log axes optional), rendered to PNG by [`render`].
 #[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
@@ -36,23 +36,6 @@ impl Plot {
     pub fn series(&mut self, label: &str, pts: Vec<(f64, f64)>) {
         self.series.push((label.into(), pts));
     }
-}
-
-/// The embedded font (DejaVu Sans; licence in `data/fonts/DejaVuSans-LICENSE.txt`).
-static FONT_BYTES: &[u8] = include_bytes!("../../data/fonts/DejaVuSans.ttf");
-
-/// Register the embedded font with plotters (once); every PNG in levee uses it.
-pub fn font() -> Result<(), String> {
-    static REGISTERED: OnceLock<Result<(), String>> = OnceLock::new();
-    REGISTERED
-        .get_or_init(|| {
-            for style in [FontStyle::Normal, FontStyle::Bold] {
-                plotters::style::register_font("sans-serif", style, FONT_BYTES)
-                    .map_err(|_| "cannot load the embedded font".to_string())?;
-            }
-            Ok(())
-        })
-        .clone()
 }
 
 fn tr(v: f64, log: bool) -> Option<f64> {

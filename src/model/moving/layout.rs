@@ -1,4 +1,4 @@
-//! The initial layout of the moving mesh ([`super::moving_mesh`]): how many cells lie between
+//! The initial layout of the moving mesh ([`super`]): how many cells lie between
 //! the fronts and over the film, where the nodes start, which node is a knot, and the fixed
 //! equidistribution weights of each zone (uniform between the fronts, geometric over the film,
 //! matched at the knot at the start).

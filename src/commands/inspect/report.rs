@@ -2,7 +2,7 @@
 
 use std::fmt::Write as _;
 
-use super::RunFile;
+use crate::output::RunFile;
 
 /// Rows of the diagnostics table shown in full up to this many.
 const MAX_FULL_ROWS: usize = 25;

@@ -6,9 +6,8 @@
 //! layer's four contents and the five nodes, and their chain rule is a few lines: here it is
 //! written out on 9-wide gradients, with the values computed by exactly the operations of the
 //! generic path (so every branch — the limiter's — is the one the right-hand side takes), and
-//! the rest of the node runs on `Dual<8>` over the states (BENCHMARKS.md "Session 10": with
-//! the flux already narrowed this alone saved little; with the scatter and the mobilities,
-//! the Jacobian became a third cheaper). The unit tests check the partials against the
+//! the rest of the node runs on `Dual<8>` over the states (on `Dual<13>`
+//! throughout the Jacobian cost a third more: BENCHMARKS.md, "Cost per step and its split"). The unit tests check the partials against the
 //! generic formula on duals.
 //!
 //! [`FaceStates::nonuniform`]: crate::model::physics::flux::FaceStates::nonuniform

@@ -1,0 +1,29 @@
+//! `levee inspect FILE`: what a run file holds, as text.
+
+mod report;
+
+use crate::output::RunFile;
+use report::inspect_report;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// HDF5 file written by `levee run`.
+    file: PathBuf,
+}
+
+/// Print the file's name and report; exit 2 if it cannot be read.
+pub fn cli(a: Args) -> ExitCode {
+    match RunFile::open(&a.file) {
+        Ok(run) => {
+            println!("{}", a.file.display());
+            print!("{}", inspect_report(&run));
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("levee inspect: {e}");
+            ExitCode::from(2)
+        }
+    }
+}
