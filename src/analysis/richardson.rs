@@ -62,6 +62,23 @@ pub fn estimate(points: &[(f64, f64)]) -> Option<Estimate> {
     })
 }
 
+/// Observed orders taken as the asymptotic range of one run's own three grids (ratio 2):
+/// below 0.5 the correction would exceed 2.4 times the finest difference, the grids are too
+/// coarse for the leading term to dominate; above 3 the order exceeds the scheme's formal
+/// order 2 by a margin that only cancelling error terms give. Outside it no number is given.
+pub const ASYMPTOTIC_ORDERS: (f64, f64) = (0.5, 3.0);
+
+/// The estimate of [`estimate`] only where the three finest grids are in the asymptotic range:
+/// monotone, with an observed order in [`ASYMPTOTIC_ORDERS`]; `None` otherwise (oscillating,
+/// an order out of range, fewer than three grids), where a number would be a guess.
+pub fn asymptotic_estimate(points: &[(f64, f64)]) -> Option<Estimate> {
+    let e = estimate(points)?;
+    let p = e.order?;
+    (ASYMPTOTIC_ORDERS.0..=ASYMPTOTIC_ORDERS.1)
+        .contains(&p)
+        .then_some(e)
+}
+
 /// The `p` in `[0.05, 4]` with `f1 − f2 = C (h1^p − h2^p)`, `f2 − f3 = C (h2^p − h3^p)`
 /// (`h1 > h2 > h3`), by bisection; `None` if the differences change sign or none fits.
 fn observed_order((h1, f1): (f64, f64), (h2, f2): (f64, f64), (h3, f3): (f64, f64)) -> Option<f64> {
@@ -117,5 +134,26 @@ mod tests {
         assert_eq!(estimate(&[(0.01, 0.5)]), None);
         assert_eq!(estimate(&[(0.01, 0.5), (0.01, 0.6)]), None);
         assert_eq!(estimate(&[(0.02, f64::NAN), (0.01, 0.6)]), None);
+    }
+
+    #[test]
+    fn asymptotic_estimates_need_three_monotone_grids_and_a_sane_order() {
+        let pts = |p: f64| -> Vec<(f64, f64)> {
+            [0.04, 0.02, 0.01]
+                .iter()
+                .map(|&h: &f64| (h, 0.57 - 0.3 * h.powf(p)))
+                .collect()
+        };
+        let e = asymptotic_estimate(&pts(1.1)).unwrap();
+        assert_eq!(Some(e), estimate(&pts(1.1)));
+        assert!((e.order.unwrap() - 1.1).abs() < 1e-9);
+        // orders out of the range, oscillation and two grids give no number
+        assert_eq!(asymptotic_estimate(&pts(0.3)), None);
+        assert_eq!(asymptotic_estimate(&pts(3.5)), None);
+        assert_eq!(
+            asymptotic_estimate(&[(0.04, 0.5), (0.02, 0.6), (0.01, 0.55)]),
+            None
+        );
+        assert_eq!(asymptotic_estimate(&[(0.02, 0.5), (0.01, 0.6)]), None);
     }
 }

@@ -2,8 +2,9 @@
 
 use super::interrupt_flag;
 use super::run::report_run;
-use crate::run::RunOptions;
-use std::path::PathBuf;
+use crate::run::{error_estimate, RunOptions};
+use levee_solvers::Status;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 #[derive(clap::Args)]
@@ -19,7 +20,8 @@ pub struct Args {
     quiet: bool,
 }
 
-/// Resume the run; exit codes as `levee run`'s.
+/// Resume the run; exit codes as `levee run`'s. A complete run whose error estimate
+/// (`output.error_estimate`) was interrupted gets only the estimate.
 pub fn cli(a: Args) -> ExitCode {
     let opts = RunOptions {
         output: None,
@@ -27,5 +29,42 @@ pub fn cli(a: Args) -> ExitCode {
         progress: !a.quiet,
         interrupt: Some(interrupt_flag()),
     };
+    if a.t_end.is_none() {
+        match error_estimate::pending(&a.file) {
+            Ok(Some(scene)) => return estimate_only(&scene, &a.file, &opts),
+            Ok(None) => {}
+            Err(e) => {
+                eprintln!("levee resume: {e}");
+                return ExitCode::from(2);
+            }
+        }
+    }
     report_run("resume", crate::run::resume(&a.file, &opts, a.t_end))
+}
+
+/// The coarse runs and the group of a complete run file (see [`error_estimate`]).
+fn estimate_only(scene: &crate::scene::Scene, file: &Path, opts: &RunOptions) -> ExitCode {
+    eprintln!(
+        "{}: the run is complete; computing its error estimate only",
+        file.display()
+    );
+    match error_estimate::estimate_run(scene, file, &Status::Completed, opts.interrupt.clone()) {
+        Ok(e) => {
+            eprintln!(
+                "  trapped fraction ({})\n  inside crests ({})",
+                e.describe_last("trapped_fraction"),
+                e.describe_last("inside_crests")
+            );
+            eprint!("{}", e.report_line());
+            if e.result.is_ok() {
+                ExitCode::SUCCESS
+            } else {
+                ExitCode::from(1)
+            }
+        }
+        Err(e) => {
+            eprintln!("levee resume: {e}");
+            ExitCode::from(1)
+        }
+    }
 }

@@ -44,13 +44,25 @@ pub fn cli(a: Args) -> ExitCode {
 }
 
 /// Print a run's summary (and, if it stopped early, one paragraph saying why and what is
-/// saved); exit 0 if complete, 1 if it failed or was interrupted, 2 for bad input (a bad
-/// scene, or an output file that exists).
+/// saved); exit 0 if complete, 1 if it failed or was interrupted (its error estimate too, when
+/// asked for), 2 for bad input (a bad scene, or an output file that exists).
 pub(super) fn report_run(cmd: &str, result: Result<RunSummary, RunError>) -> ExitCode {
     match result {
         Ok(summary) => {
             eprint!("{}", summary.report());
-            if summary.status.is_completed() {
+            let estimate_missing = summary
+                .error_estimate
+                .as_ref()
+                .is_some_and(|e| e.result.is_err());
+            if summary.status.is_completed() && estimate_missing {
+                // the run is whole, its asked-for error bar is not
+                eprintln!(
+                    "\nThe run is complete but its error estimate is not: `levee resume {}` \
+                     computes it.",
+                    summary.path.display()
+                );
+                ExitCode::from(1)
+            } else if summary.status.is_completed() {
                 ExitCode::SUCCESS
             } else {
                 eprintln!("\n{}", stop_paragraph(&summary));

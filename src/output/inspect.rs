@@ -36,7 +36,7 @@ pub struct RunFile {
 
 /// Open a run file read-only. File locking is off so that a file still being written
 /// by a running `levee` (which holds the HDF5 write lock) can be inspected.
-fn open_file(path: &Path) -> Result<File, OutputError> {
+pub(crate) fn open_file(path: &Path) -> Result<File, OutputError> {
     match path.try_exists() {
         Ok(true) => {}
         Ok(false) => {

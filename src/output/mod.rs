@@ -19,6 +19,7 @@
 //! | `/trajectory/h_u`, `/trajectory/h_l` | (t, x) | thicknesses at every output time |
 //! | `/final/x`, `/final/h_u`, `/final/h_l` | (x) | latest full state; attribute `t` |
 //! | `/solver` attributes | | solver statistics and settings |
+//! | `/diagnostics_extrapolated/t`, `…/<name>`, `…/<name>_order`, `…/<name>_gci`, `…/<name>_half`, `…/<name>_quarter` | (t) | with `output.error_estimate`: each diagnostic's Richardson extrapolation from N, N/2 and N/4 cells, its observed order and GCI (NaN outside the asymptotic range), and the coarse runs' values; attributes `cells`, `dx`; root attribute `error_estimate` says where the estimate stands (see `extrapolated`) |
 //! | `/checkpoint/x`, `/checkpoint/{0,1}/h_u`, `h_l` | (x) | full state for `levee resume`, two slots written in turn; slot attributes `t`, `h` (next step size) and the statistics so far; `/checkpoint` attribute `latest` names the last complete slot |
 //!
 //! `t` and `x` in each group are HDF5 dimension scales (coordinate variables, CF `axis`)
@@ -28,6 +29,7 @@
 mod attrs;
 mod checkpoint_slots;
 mod dims;
+mod extrapolated;
 mod hdf5_writer;
 mod inspect;
 mod layout;
@@ -37,6 +39,9 @@ pub(crate) mod writer_tests;
 
 use std::path::{Path, PathBuf};
 
+pub use extrapolated::{
+    read_extrapolated, set_estimate_status, write_extrapolated, Extrapolated, ExtrapolatedSeries,
+};
 pub use hdf5_writer::{RunFileSpec, RunWriter};
 pub use inspect::{CheckpointRecord, RunFile};
 

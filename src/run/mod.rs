@@ -3,6 +3,7 @@
 //! model, the analysis and the output layers; nothing below it imports it.
 
 pub mod checkpoint;
+pub mod error_estimate;
 pub mod setup;
 pub mod solve;
 

@@ -44,6 +44,8 @@ pub struct RunSummary {
     pub stages: crate::analysis::stages::Stages,
     /// Derived physical quantities (dimensional mode).
     pub physical: Option<crate::scene::dimensional::Derived>,
+    /// The run's own error bar (`output.error_estimate`), see [`super::error_estimate`].
+    pub error_estimate: Option<super::error_estimate::ErrorEstimate>,
 }
 
 impl RunSummary {
@@ -66,8 +68,14 @@ impl RunSummary {
             self.t_reached, self.outputs_written
         );
         out += &format!(
-            "  mass change: liquid {du:+.3e}, grains {dl:+.3e} (relative)\n  trapped fraction {:.4}; max h_l {:.5}; min h_u {:.3e}; min h_l {:.3e}\n",
-            self.last.trapped_fraction, self.last.max_h_l, self.last.min_h_u, self.last.min_h_l
+            "  mass change: liquid {du:+.3e}, grains {dl:+.3e} (relative)\n  trapped fraction {:.4}{}; max h_l {:.5}; min h_u {:.3e}; min h_l {:.3e}\n",
+            self.last.trapped_fraction,
+            self.error_estimate
+                .as_ref()
+                .map_or(String::new(), |e| format!(" ({})", e.describe_last("trapped_fraction"))),
+            self.last.max_h_l,
+            self.last.min_h_u,
+            self.last.min_h_l
         );
         out += &format!(
             "  inside crests {:.4}, outside {:.4}; x_c {:.4}, x_f {:.4}, yielded length {:.4}, liquid extent {:.4}\n  {}\n",
@@ -81,6 +89,12 @@ impl RunSummary {
         );
         if let Some(p) = &self.physical {
             out += &p.describe(f64::NAN, self.t_reached);
+        }
+        if let Some(e) = &self.error_estimate {
+            if e.result.is_ok() {
+                out += &format!("  inside crests ({})\n", e.describe_last("inside_crests"));
+            }
+            out += &e.report_line();
         }
         for w in &self.warnings {
             out += &format!("  warning: {w}\n");
@@ -352,6 +366,18 @@ pub fn run_scene_from(
             ))
         })?;
     }
+    let error_estimate = scene
+        .output
+        .error_estimate
+        .then(|| {
+            super::error_estimate::estimate_run(
+                scene,
+                &path,
+                &outcome.status,
+                opts.interrupt.clone(),
+            )
+        })
+        .transpose()?;
     Ok(RunSummary {
         path: path.clone(),
         status: outcome.status,
@@ -365,6 +391,7 @@ pub fn run_scene_from(
         warnings,
         stages,
         physical,
+        error_estimate,
     })
 }
 

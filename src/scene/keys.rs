@@ -309,6 +309,10 @@ pub const KEYS: &[Key] = &[
     key!("output", "checkpoint_seconds", Some("30.0"), Range::Positive,
         "... and at least every this many seconds of wall time.",
         |s| Value::Num(s.output.checkpoint_seconds)),
+    key!("output", "error_estimate", Some("false"), "", Range::Bool,
+        " (needs domain.cells divisible by 4, by 8 when domain.symmetric = true, and N / 4 >= 8)",
+        "Every run's own error bar: after the run, the same scene on N / 2 and N / 4 cells (the same mesh kind; about a third of the run's cost) gives, at every output time, each diagnostic's Richardson extrapolation, observed order and GCI (group /diagnostics_extrapolated, and the summary line); where the three grids are not in the asymptotic range they are NaN and the summary says so.",
+        |_| Value::Other),
     key!("physical", "delta_rho", None, "1000.0", Range::Positive, "",
         "Excess density of both layers over the ambient (kg/m^3); required.", |s| phys(s, |p| p.delta_rho)),
     key!("physical", "g", None, "9.81", Range::Positive, "", "Gravity (m/s^2); default 9.81.",
@@ -561,6 +565,7 @@ impl Default for Output {
             trajectory: key_default("output.trajectory"),
             checkpoint_steps: key_default("output.checkpoint_steps"),
             checkpoint_seconds: key_default("output.checkpoint_seconds"),
+            error_estimate: key_default("output.error_estimate"),
         }
     }
 }

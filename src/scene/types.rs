@@ -285,6 +285,9 @@ pub struct Output {
     /// ... and at least every this many seconds of wall time.
     #[serde(deserialize_with = "de_f64")]
     pub checkpoint_seconds: f64,
+    /// Also run the scene on N/2 and N/4 cells and write the Richardson-extrapolated
+    /// diagnostics with their observed order and GCI (`/diagnostics_extrapolated`).
+    pub error_estimate: bool,
 }
 
 impl Deposit {

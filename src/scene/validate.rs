@@ -24,7 +24,35 @@ impl Scene {
         self.check_axisymmetric()?;
         self.check_mirror()?;
         self.check_deposit()?;
-        self.check_output_times()
+        self.check_output_times()?;
+        self.check_error_estimate()
+    }
+
+    /// `output.error_estimate`: the coarse runs on N / 2 and N / 4 cells must themselves be
+    /// valid grids (at least [`MIN_CELLS`], even when symmetric), and their cells unions of
+    /// the fine ones on the uniform grid, so N / 4 must be a whole (even) number.
+    fn check_error_estimate(&self) -> Result<(), SceneError> {
+        if !self.output.error_estimate {
+            return Ok(());
+        }
+        let n = self.cells();
+        let symmetric = self.domain.symmetric && self.domain.geometry == Geometry::Planar;
+        let step = if symmetric { 8 } else { 4 };
+        if n % step != 0 || n / 4 < MIN_CELLS {
+            return Err(invalid(
+                "output.error_estimate",
+                true,
+                format!(
+                    "needs domain.cells (here {n}) divisible by {step}{} and N / 4 >=                      {MIN_CELLS}: the error estimate also runs the scene on N / 2 and N / 4                      cells",
+                    if symmetric {
+                        " (N / 4 even: domain.symmetric = true)"
+                    } else {
+                        ""
+                    }
+                ),
+            ));
+        }
+        Ok(())
     }
 
     /// `domain.cells` / `domain.dx`: one of them given, in range, even when symmetric, and

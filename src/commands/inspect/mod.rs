@@ -2,8 +2,8 @@
 
 mod report;
 
-use crate::output::RunFile;
-use report::inspect_report;
+use crate::output::{read_extrapolated, RunFile};
+use report::{extrapolated_report, inspect_report};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -19,6 +19,15 @@ pub fn cli(a: Args) -> ExitCode {
         Ok(run) => {
             println!("{}", a.file.display());
             print!("{}", inspect_report(&run));
+            match read_extrapolated(&a.file) {
+                Ok((status, group)) => {
+                    print!("{}", extrapolated_report(status.as_deref(), group.as_ref()))
+                }
+                Err(e) => {
+                    eprintln!("levee inspect: {e}");
+                    return ExitCode::from(2);
+                }
+            }
             ExitCode::SUCCESS
         }
         Err(e) => {

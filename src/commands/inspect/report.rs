@@ -2,7 +2,7 @@
 
 use std::fmt::Write as _;
 
-use crate::output::RunFile;
+use crate::output::{Extrapolated, RunFile};
 
 /// Rows of the diagnostics table shown in full up to this many.
 const MAX_FULL_ROWS: usize = 25;
@@ -145,6 +145,106 @@ fn write_table(out: &mut String, run: &RunFile) -> std::fmt::Result {
     } else {
         for i in 0..rows {
             write_row(out, i)?;
+        }
+    }
+    Ok(())
+}
+
+/// The run's own error bar (`output.error_estimate`): its state and, if written, every
+/// diagnostic's extrapolation at the last output time and the trapped fraction's and inside
+/// crests' over time; empty for a file that did not ask for one.
+pub fn extrapolated_report(status: Option<&str>, group: Option<&Extrapolated>) -> String {
+    let mut out = String::new();
+    let _ = write_extrapolated(&mut out, status, group);
+    out
+}
+
+fn estimate_cell(v: f64, gci: f64, order: f64) -> String {
+    if v.is_finite() {
+        format!("{v:.6e} ± {gci:.1e} (order {order:.2})")
+    } else {
+        "not in the asymptotic range".into()
+    }
+}
+
+fn write_extrapolated(
+    out: &mut String,
+    status: Option<&str>,
+    group: Option<&Extrapolated>,
+) -> std::fmt::Result {
+    if status.is_none() && group.is_none() {
+        return Ok(());
+    }
+    writeln!(out)?;
+    writeln!(
+        out,
+        "error estimate: {}",
+        status.unwrap_or("(no status recorded)")
+    )?;
+    let Some(e) = group else {
+        return Ok(());
+    };
+    let [n, n2, n4] = e.cells;
+    let Some(&t_last) = e.t.last() else {
+        return writeln!(out, "    /diagnostics_extrapolated holds no output times");
+    };
+    writeln!(
+        out,
+        "extrapolated diagnostics (Richardson from N = {n}, {n2}, {n4}; ± the GCI) at t = {t_last}:"
+    )?;
+    let width = e
+        .series
+        .iter()
+        .map(|s| s.spec.name.len())
+        .max()
+        .unwrap_or(0);
+    for s in &e.series {
+        let last = |v: &[f64]| v.last().copied().unwrap_or(f64::NAN);
+        writeln!(
+            out,
+            "    {:<width$}  {}  [N/4 {}, N/2 {}]",
+            s.spec.name,
+            estimate_cell(last(&s.value), last(&s.gci), last(&s.order)),
+            fmt_num(last(&s.coarse[1])),
+            fmt_num(last(&s.coarse[0]))
+        )?;
+    }
+    let shown: Vec<_> = ["trapped_fraction", "inside_crests"]
+        .iter()
+        .filter_map(|n| e.get(n))
+        .collect();
+    if shown.is_empty() {
+        return Ok(());
+    }
+    writeln!(out, "extrapolated over time:")?;
+    let mut head = format!("    {:>13}", "t");
+    for s in &shown {
+        let _ = write!(head, "  {:>40}", s.spec.name);
+    }
+    writeln!(out, "{head}")?;
+    let rows = e.t.len();
+    let row = |out: &mut String, i: usize| -> std::fmt::Result {
+        let mut line = format!("    {:>13}", fmt_num(e.t[i]));
+        for s in &shown {
+            let _ = write!(
+                line,
+                "  {:>40}",
+                estimate_cell(s.value[i], s.gci[i], s.order[i])
+            );
+        }
+        writeln!(out, "{line}")
+    };
+    if rows > MAX_FULL_ROWS {
+        for i in 0..EDGE_ROWS {
+            row(out, i)?;
+        }
+        writeln!(out, "    ... {} rows skipped ...", rows - 2 * EDGE_ROWS)?;
+        for i in rows - EDGE_ROWS..rows {
+            row(out, i)?;
+        }
+    } else {
+        for i in 0..rows {
+            row(out, i)?;
         }
     }
     Ok(())
