@@ -1,10 +1,10 @@
 //! What the validation cases share: the default scene with overrides, solving a setup with
 //! wall-time accounting, and grid-comparison helpers (L1 distances, restriction, orders).
 
-use super::cases::Case;
+use super::cases::{Case, MeshChoice};
 use crate::model::UniformModel;
-use crate::run::Setup;
-use crate::scene::{Scene, DEFAULT_SCENE_TOML};
+use crate::run::{Expand, Setup};
+use crate::scene::{MeshKind, Scene, DEFAULT_SCENE_TOML};
 use levee_solvers::{Integrator, Observer, Outcome, Problem, Statistics};
 use std::ops::ControlFlow;
 use std::time::Instant;
@@ -12,9 +12,8 @@ use std::time::Instant;
 /// The default scene with `set` overrides (`section.key=value`), on the paper's uniform grid
 /// and the whole domain unless `set` asks otherwise: the cases measure the paper's
 /// whole-domain discretisation (the symmetry case needs it), and their solves hold the
-/// model's own states, which are those of the whole uniform grid only then. (The moving
-/// mesh's checks are in `tests/moving_mesh.rs` and its accuracy study in `levee converge
-/// --mesh-study`.)
+/// model's own states, which are those of the whole uniform grid only then. The same cases
+/// on the default mesh take their scenes from [`scene_on`].
 pub fn scene_with(set: &[String]) -> Result<Scene, String> {
     let mut all = vec![
         "domain.mirror=false".to_string(),
@@ -22,6 +21,27 @@ pub fn scene_with(set: &[String]) -> Result<Scene, String> {
     ];
     all.extend_from_slice(set);
     Scene::from_toml_str(DEFAULT_SCENE_TOML, &all).map_err(|e| e.to_string())
+}
+
+/// The default scene with `set` overrides on the mesh `mesh`: [`scene_with`] on the uniform
+/// grid; on the default mesh the scene's own `domain.mesh` and `domain.mirror` (`"auto"`)
+/// unless `set` asks otherwise, and an error if that is not the moving mesh (only the planar
+/// BDF cases run on it: the axisymmetric model and RK4 run on the uniform grid).
+pub fn scene_on(mesh: MeshChoice, set: &[String]) -> Result<Scene, String> {
+    match mesh {
+        MeshChoice::Uniform => scene_with(set),
+        MeshChoice::Default => {
+            let scene = Scene::from_toml_str(DEFAULT_SCENE_TOML, set).map_err(|e| e.to_string())?;
+            if scene.mesh() != MeshKind::Moving {
+                return Err(format!(
+                    "`{}` does not run on the moving mesh (domain.mesh = \"auto\" gives the \
+                     uniform grid here)",
+                    set.join(" ")
+                ));
+            }
+            Ok(scene)
+        }
+    }
 }
 
 /// A finished in-memory solve: the states at the requested times.
@@ -82,7 +102,10 @@ impl Observer for TimedRecorder {
 }
 
 /// Integrate `setup`'s model from `y0` to the last of `times` with `integ`, recording the states
-/// at `times` (sorted, > 0). `wall_limit` seconds interrupts the solve (`Status::Interrupted`).
+/// at `times` (sorted, > 0) as whole-domain states on the uniform grid ([`Setup::expand`]: the
+/// model's own on the unmirrored uniform grid, the moving mesh's conservative remap, the
+/// mirrored half unfolded), so that every case measures what a run file holds. `wall_limit`
+/// seconds interrupts the solve (`Status::Interrupted`).
 pub fn solve_setup(
     setup: &Setup,
     y0: &[f64],
@@ -108,7 +131,10 @@ pub fn solve_setup(
             t_end,
             output_times: times,
         },
-        &mut rec,
+        &mut Expand {
+            setup,
+            inner: &mut rec,
+        },
     );
     let diverged_at = rec.diverged_at.or(match &outcome.status {
         levee_solvers::Status::NonFiniteState(i) => Some(i.t),
@@ -171,11 +197,12 @@ pub fn log_times(lo: f64, hi: f64, per_decade: usize) -> Vec<f64> {
     v
 }
 
-/// A case's scene: the default scene with the case's and `extra` overrides.
+/// A case's scene: the default scene with the case's and `extra` overrides, on the case's mesh
+/// ([`scene_on`]).
 pub fn scene_for(case: &Case, extra: &[String]) -> Result<Scene, String> {
     let mut set = case.set.clone();
     set.extend_from_slice(extra);
-    scene_with(&set)
+    scene_on(case.mesh, &set)
 }
 
 /// `Ok` if the solve reached its end time.

@@ -3,7 +3,7 @@
 use super::cases::{
     analytic_jacobian, bdf_vs_rk4, conservation, conservation_axisym, converged_alpha,
     grid_convergence, huppert_similarity, regularisation_sensitivity, runs_in, stage1_shape, Case,
-    Mode,
+    MeshChoice, Mode,
 };
 use super::report::CaseResult;
 
@@ -22,7 +22,23 @@ pub const SUITE: [&str; 10] = [
     "converged_alpha",
 ];
 
-/// Run one case of [`SUITE`] in `mode`.
+/// The cases that run on the default mesh as well as on the uniform grid: every planar BDF
+/// case, since `domain.mesh = "auto"` is the moving mesh there and that is what `levee run`
+/// solves. Not the axisymmetric ones (the axisymmetric model runs on the uniform grid only),
+/// `jacobian` (the uniform grid's Jacobian; the moving mesh's is checked against double-double
+/// differences by `tests/moving_mesh.rs`), `bdf_vs_rk4` (RK4 runs on the uniform grid, and the
+/// case compares the two integrators on one semi-discretisation) and `converged_alpha`
+/// (already a sequence of moving meshes and one of uniform grids).
+pub const ON_BOTH_MESHES: [&str; 5] = [
+    "huppert",
+    "stage1",
+    "conservation",
+    "grid",
+    "regularisation",
+];
+
+/// Run one case of [`SUITE`] in `mode`: on the uniform grid, and for [`ON_BOTH_MESHES`] then on
+/// the default mesh, those results named with [`MeshChoice::DEFAULT_SUFFIX`].
 pub fn run_case(name: &str, mode: Mode) -> Result<Vec<CaseResult>, String> {
     if !runs_in(name, mode) && SUITE.contains(&name) {
         return Err(format!(
@@ -30,16 +46,60 @@ pub fn run_case(name: &str, mode: Mode) -> Result<Vec<CaseResult>, String> {
         ));
     }
     let case = Case::load(name, mode)?;
+    let mut out = run_on(name, &case, mode)?;
+    if ON_BOTH_MESHES.contains(&name) {
+        let moving = run_on(name, &case.on_default_mesh(), mode)?;
+        out.extend(moving.into_iter().map(on_default_mesh));
+    }
+    Ok(out)
+}
+
+/// A result of the default mesh, renamed so that its tables, plots and checks stand beside the
+/// uniform grid's.
+fn on_default_mesh(mut r: CaseResult) -> CaseResult {
+    let suffix = MeshChoice::DEFAULT_SUFFIX;
+    r.name += suffix;
+    r.title += " — default mesh (moving)";
+    for t in &mut r.tables {
+        t.name += suffix;
+    }
+    for p in &mut r.plots {
+        p.file = match p.file.strip_suffix(".png") {
+            Some(stem) => format!("{stem}{suffix}.png"),
+            None => format!("{}{suffix}", p.file),
+        };
+    }
+    r.notes.insert(
+        0,
+        "On the default mesh: `domain.mesh = \"auto\"` (the moving mesh; the nodes follow the \
+         liquid fronts) with `domain.mirror = \"auto\"` unless the case sets it, solved with the \
+         scene's integrator; every state measured is its conservative remap onto the uniform \
+         grid of the same N, what the run file holds. The bounds are the uniform grid's unless \
+         the case file sets `moving_bounds`."
+            .into(),
+    );
+    r
+}
+
+/// Run `case` (on its mesh).
+fn run_on(name: &str, case: &Case, mode: Mode) -> Result<Vec<CaseResult>, String> {
+    let sym = |c: &Case| -> Result<Case, String> {
+        let s = Case::load("symmetry", mode)?;
+        Ok(match c.mesh {
+            MeshChoice::Uniform => s,
+            MeshChoice::Default => s.on_default_mesh(),
+        })
+    };
     match name {
-        "huppert" | "huppert_axisym" => Ok(vec![huppert_similarity::run(&case)?]),
-        "stage1" => Ok(vec![stage1_shape::run(&case)?]),
-        "conservation" => conservation::run(&case, &Case::load("symmetry", mode)?),
-        "conservation_axisym" => Ok(vec![conservation_axisym::run(&case)?]),
-        "jacobian" => Ok(vec![analytic_jacobian::run(&case)?]),
-        "bdf_vs_rk4" => Ok(vec![bdf_vs_rk4::run(&case)?]),
-        "grid" => Ok(vec![grid_convergence::run(&case)?]),
-        "regularisation" => Ok(vec![regularisation_sensitivity::run(&case)?]),
-        "converged_alpha" => Ok(vec![converged_alpha::run(&case)?]),
+        "huppert" | "huppert_axisym" => Ok(vec![huppert_similarity::run(case)?]),
+        "stage1" => Ok(vec![stage1_shape::run(case)?]),
+        "conservation" => conservation::run(case, &sym(case)?),
+        "conservation_axisym" => Ok(vec![conservation_axisym::run(case)?]),
+        "jacobian" => Ok(vec![analytic_jacobian::run(case)?]),
+        "bdf_vs_rk4" => Ok(vec![bdf_vs_rk4::run(case)?]),
+        "grid" => Ok(vec![grid_convergence::run(case)?]),
+        "regularisation" => Ok(vec![regularisation_sensitivity::run(case)?]),
+        "converged_alpha" => Ok(vec![converged_alpha::run(case)?]),
         other => Err(format!(
             "no validation case `{other}` (cases: {})",
             SUITE.join(", ")

@@ -1,8 +1,24 @@
-//! The headline numbers of a suite run, the summary table at the top of `REPORT.md`.
+//! The headline numbers of a suite run, the summary table at the top of `REPORT.md`: each on
+//! the uniform grid and on the default mesh side by side.
 
+use super::cases::MeshChoice;
 use super::report::{fmt_num, CaseResult};
+use super::suite::ON_BOTH_MESHES;
 
-/// The headline numbers of a suite run, as a markdown table (missing ones are skipped).
+/// Why a case has no default-mesh column (see [`ON_BOTH_MESHES`]).
+fn uniform_only(case: &str) -> &'static str {
+    match case {
+        "huppert_axisym" | "conservation_axisym" => {
+            "uniform grid only (the axisymmetric model runs on it only)"
+        }
+        "jacobian" => "not in the suite (the moving mesh's Jacobian: tests/moving_mesh.rs)",
+        "bdf_vs_rk4" => "uniform grid only (RK4 runs on it only)",
+        _ => "not run",
+    }
+}
+
+/// The headline numbers of a suite run, as a markdown table with a column per mesh (rows
+/// missing on both are skipped; a value missing on one mesh is "—").
 pub fn summary_table(results: &[CaseResult]) -> String {
     let get = |case: &str, pre: &str| -> Vec<(String, f64)> {
         results
@@ -13,7 +29,37 @@ pub fn summary_table(results: &[CaseResult]) -> String {
             .cloned()
             .collect()
     };
-    let mut s = String::from("## Summary\n\n| quantity | value |\n|---|---|\n");
+    let mut s = String::from(
+        "## Summary\n\n| quantity | uniform grid | default mesh (moving) |\n|---|---|---|\n",
+    );
+    let cell = |v: Option<f64>| v.map_or("—".to_string(), fmt_num);
+    let mut row = |case: &str, pre: &str, label: &str| {
+        let uniform = get(case, pre);
+        let both = ON_BOTH_MESHES.contains(&case) || case == "symmetry";
+        let moving = if both {
+            get(&format!("{case}{}", MeshChoice::DEFAULT_SUFFIX), pre)
+        } else {
+            vec![]
+        };
+        let mut names: Vec<&String> = uniform.iter().map(|(m, _)| m).collect();
+        for (m, _) in &moving {
+            if !names.contains(&m) {
+                names.push(m);
+            }
+        }
+        let find = |v: &[(String, f64)], m: &str| v.iter().find(|(n, _)| n == m).map(|p| p.1);
+        for m in names {
+            let other = if both {
+                cell(find(&moving, m))
+            } else {
+                uniform_only(case).to_string()
+            };
+            s += &format!(
+                "| {label} (`{m}`) | {} | {other} |\n",
+                cell(find(&uniform, m))
+            );
+        }
+    };
     let rows: [(&str, &str, &str); 17] = [
         (
             "huppert",
@@ -90,12 +136,8 @@ pub fn summary_table(results: &[CaseResult]) -> String {
         ),
     ];
     for (case, pre, label) in rows {
-        for (m, v) in get(case, pre) {
-            s += &format!("| {label} (`{m}`) | {} |\n", fmt_num(v));
-        }
+        row(case, pre, label);
     }
-    for (m, v) in get("regularisation", "max_") {
-        s += &format!("| Regularisation sensitivity (`{m}`) | {} |\n", fmt_num(v));
-    }
+    row("regularisation", "max_", "Regularisation sensitivity");
     s
 }

@@ -77,6 +77,20 @@ pub fn runs_in(name: &str, mode: Mode) -> bool {
         })
 }
 
+/// The mesh a case runs on: the paper's uniform whole-domain grid, or the default mesh
+/// (`domain.mesh = "auto"` with the scene's other defaults, `domain.mirror = "auto"`
+/// included: what `levee run` solves; the moving mesh for every planar BDF case).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MeshChoice {
+    Uniform,
+    Default,
+}
+
+impl MeshChoice {
+    /// The suffix of the default mesh's result, table and plot names (`huppert_moving`).
+    pub const DEFAULT_SUFFIX: &'static str = "_moving";
+}
+
 /// A bound on one measured number.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Bound {
@@ -113,6 +127,10 @@ pub struct Case {
     /// Case parameters: `[params]` overlaid by `[<mode>.params]`.
     pub params: Table,
     pub bounds: Vec<Bound>,
+    /// The mesh it runs on (the uniform grid unless [`Case::on_default_mesh`]).
+    pub mesh: MeshChoice,
+    /// `[<mode>.moving_bounds]`: bounds that replace or add to `bounds` on the default mesh.
+    pub moving_bounds: Vec<Bound>,
 }
 
 fn strings(v: Option<&Value>) -> Result<Vec<String>, String> {
@@ -152,6 +170,7 @@ impl Case {
             .cloned()
             .unwrap_or_default();
         let mut bounds = vec![];
+        let mut moving_bounds = vec![];
         if let Some(m) = t.get(mode.key()).and_then(Value::as_table) {
             set.extend(strings(m.get("set")).map_err(err)?);
             if let Some(p) = m.get("params").and_then(Value::as_table) {
@@ -159,16 +178,20 @@ impl Case {
                     params.insert(k.clone(), v.clone());
                 }
             }
-            if let Some(b) = m.get("bounds").and_then(Value::as_table) {
-                for (metric, v) in b {
-                    let get = |k: &str| v.get(k).and_then(as_f64);
-                    bounds.push(Bound {
-                        metric: metric.clone(),
-                        min: get("min"),
-                        max: get("max"),
-                    });
+            let read = |key: &str, into: &mut Vec<Bound>| {
+                if let Some(b) = m.get(key).and_then(Value::as_table) {
+                    for (metric, v) in b {
+                        let get = |k: &str| v.get(k).and_then(as_f64);
+                        into.push(Bound {
+                            metric: metric.clone(),
+                            min: get("min"),
+                            max: get("max"),
+                        });
+                    }
                 }
-            }
+            };
+            read("bounds", &mut bounds);
+            read("moving_bounds", &mut moving_bounds);
         }
         Ok(Case {
             name,
@@ -176,7 +199,26 @@ impl Case {
             set,
             params,
             bounds,
+            mesh: MeshChoice::Uniform,
+            moving_bounds,
         })
+    }
+
+    /// The same case on the default mesh: the same bounds, except a metric that the case file
+    /// bounds differently on the moving mesh (`[<mode>.moving_bounds]`, each with the reason).
+    pub fn on_default_mesh(&self) -> Case {
+        let mut bounds = self.bounds.clone();
+        for b in &self.moving_bounds {
+            match bounds.iter_mut().find(|a| a.metric == b.metric) {
+                Some(a) => *a = b.clone(),
+                None => bounds.push(b.clone()),
+            }
+        }
+        Case {
+            bounds,
+            mesh: MeshChoice::Default,
+            ..self.clone()
+        }
     }
 
     /// The embedded case `name` in `mode`.
@@ -256,6 +298,24 @@ mod tests {
         assert!(!runs_in("converged_alpha", Mode::Fast));
         assert!(runs_in("grid", Mode::Fast) && runs_in("grid", Mode::Full));
         assert!(!runs_in("no_such_case", Mode::Fast));
+    }
+
+    #[test]
+    fn the_default_mesh_keeps_the_bounds_but_those_the_case_file_sets_for_it() {
+        let c = Case::load("huppert", Mode::Fast).unwrap();
+        let m = c.on_default_mesh();
+        assert_eq!((c.mesh, m.mesh), (MeshChoice::Uniform, MeshChoice::Default));
+        assert_eq!(c.bounds.len(), m.bounds.len());
+        let bed = |c: &Case| {
+            c.bounds
+                .iter()
+                .find(|b| b.metric == "bed_change_dx0.01")
+                .and_then(|b| b.max)
+        };
+        assert_eq!((bed(&c), bed(&m)), (Some(1e-9), Some(1e-7)));
+        for (a, b) in c.bounds.iter().zip(&m.bounds) {
+            assert!(a == b || a.metric == "bed_change_dx0.01", "{a:?} {b:?}");
+        }
     }
 
     #[test]

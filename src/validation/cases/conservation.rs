@@ -16,7 +16,7 @@ pub fn run(case: &Case, sym: &Case) -> Result<Vec<CaseResult>, String> {
     let (setup, solved) = solve(&scene, integ.as_ref(), &times, 7200.0)?;
     completed("conservation", &solved)?;
     let y0 = setup.y0();
-    let d0 = setup.diagnostics(&scene, &y0);
+    let d0 = setup.diagnostics(&scene, &setup.expand(&y0));
     let (mut du, mut dl, mut min_u, mut min_l, mut asym) =
         (0.0f64, 0.0f64, f64::INFINITY, f64::INFINITY, 0.0f64);
     let mut table = Table::new(
@@ -30,7 +30,7 @@ pub fn run(case: &Case, sym: &Case) -> Result<Vec<CaseResult>, String> {
             "max_asymmetry",
         ],
     );
-    let n = setup.solved_grid().cells();
+    let n = setup.grid.cells();
     for (k, &t) in solved.times.iter().enumerate() {
         let y = &solved.states[k];
         let d = setup.diagnostics(&scene, y);

@@ -104,10 +104,12 @@ pub fn run(case: &Case) -> Result<CaseResult, String> {
         ));
     }
     let a = solved.at(t_stage1).ok_or("no state at t_stage1")?;
-    let p = psolved.at(t_stage1).ok_or("no planar state at t_stage1")?;
-    if p.len() != a.len() {
+    // the planar state is whole-domain (`solve`): its right half lies on the radius's cells
+    let whole = psolved.at(t_stage1).ok_or("no planar state at t_stage1")?;
+    if whole.len() != 2 * a.len() {
         return Err("conservation_axisym: the planar half and the radius differ in cells".into());
     }
+    let p = &whole[a.len()..];
     let (diff, where_r) = max_diff(&grid.x, a, p);
     // the Q/r term integrated in time along the axisymmetric run (trapezoids over t = 0 and
     // the outputs up to t_stage1): to first order the difference of the two runs' surfaces

@@ -27,7 +27,7 @@ pub fn run(case: &Case) -> Result<CaseResult, String> {
             tf.push(d.trapped_fraction);
             table.row(vec![
                 Val::F(dx),
-                Val::I(setup.solved_grid().cells() as u64),
+                Val::I(setup.grid.cells() as u64),
                 Val::F(t),
                 Val::F(d.trapped_fraction),
                 Val::I(s.stats().steps),

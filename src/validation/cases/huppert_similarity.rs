@@ -2,12 +2,12 @@
 //! (`huppert`) and axisymmetric (`huppert_axisym`) ([`crate::validation::huppert`]): the
 //! profile's L1 error, the front position and the observed orders over grids.
 
-use super::Case;
+use super::{Case, MeshChoice};
 use crate::model::grid::Geometry;
-use crate::model::UniformModel;
+use crate::model::{Discretisation, UniformModel};
 use crate::plot::Plot;
 use crate::run::Setup;
-use crate::validation::common::{scene_with, solve_setup};
+use crate::validation::common::{scene_on, solve_setup};
 use crate::validation::huppert::{beta_integral, Huppert};
 use crate::validation::report::{CaseResult, Table, Val};
 use levee_solvers::{Bdf, BdfSettings};
@@ -62,24 +62,46 @@ pub fn run(case: &Case) -> Result<CaseResult, String> {
     for &dx in &grids {
         let mut set = case.set.clone();
         set.push(format!("domain.dx={dx}"));
-        let scene = scene_with(&set)?;
-        let mut setup = Setup::new(&scene).map_err(|e| e.to_string())?;
+        let mut scene = scene_on(case.mesh, &set)?;
         let alpha = scene.physics.alpha;
         let film = scene.regularisation.film;
         geometry = scene.domain.geometry;
         profile_plot.xlabel = geometry.coordinate().into();
         let exact = Huppert::in_geometry(volume, alpha, geometry);
-        let grid = setup.solved_grid().clone();
+        if case.mesh == MeshChoice::Default {
+            // the moving mesh's knots go at the deposit's edges: there, the exact front at t0,
+            // and the scene's own integrator (full Newton) at the case's tolerances
+            set.push(format!("deposit.half_width={}", exact.front(t0)));
+            set.push(format!("solver.rtol={rtol:e}"));
+            set.push(format!("solver.atol={:e}", rtol * 1e-2));
+            scene = scene_on(case.mesh, &set)?;
+        }
+        let mut setup = Setup::new(&scene).map_err(|e| e.to_string())?;
+        // the whole domain: the states compared are whole-domain ones (`solve_setup`)
+        let grid = setup.grid.clone();
         let dep = exact.cell_averages(&grid.x, grid.dx, t0);
         setup.initial.deposit_volume = grid.integrate(&dep);
         setup.initial.h_u = dep.iter().map(|d| d + film).collect();
+        if let Discretisation::Moving(m) = &mut setup.discretisation {
+            // the exact averages over the mesh's own initial cells
+            let x0 = m.model.initial_nodes().to_vec();
+            let h_u: Vec<f64> = x0
+                .windows(2)
+                .map(|w| exact.cell_averages(&[0.5 * (w[0] + w[1])], w[1] - w[0], t0)[0] + film)
+                .collect();
+            let h_l = vec![scene.bed.thickness; h_u.len()];
+            m.y0 = m.model.pack(&h_u, &h_l);
+        }
         let y0 = setup.y0();
-        let integ = Bdf::new(BdfSettings {
-            rtol,
-            atol: rtol * 1e-2,
-            ..BdfSettings::default()
-        });
-        let solved = solve_setup(&setup, &y0, &integ, &taus, 3600.0);
+        let integ: Box<dyn levee_solvers::Integrator> = match case.mesh {
+            MeshChoice::Uniform => Box::new(Bdf::new(BdfSettings {
+                rtol,
+                atol: rtol * 1e-2,
+                ..BdfSettings::default()
+            })),
+            MeshChoice::Default => crate::run::integrator(&scene, setup.min_dx()),
+        };
+        let solved = solve_setup(&setup, &y0, integ.as_ref(), &taus, 3600.0);
         if !solved.outcome.status.is_completed() {
             return Err(format!("huppert dx = {dx}: {}", solved.outcome.status));
         }

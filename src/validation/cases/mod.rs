@@ -14,4 +14,4 @@ pub mod huppert_similarity;
 pub mod regularisation_sensitivity;
 pub mod stage1_shape;
 
-pub use case_file::{runs_in, Bound, Case, Mode, CASE_FILES};
+pub use case_file::{runs_in, Bound, Case, MeshChoice, Mode, CASE_FILES};

@@ -48,8 +48,9 @@ pub fn run(case: &Case) -> Result<CaseResult, String> {
         completed("stage1", &solved)?;
         let v = setup.initial.deposit_volume;
         let xf = (v / mu).sqrt();
-        let x = &setup.solved_grid().x;
-        let dx = setup.solved_grid().dx;
+        // whole-domain states (`solve`), so the whole grid
+        let x = &setup.grid.x;
+        let dx = setup.grid.dx;
         let bed = scene.bed.thickness;
         let shape = |x: f64| bed + (mu * (xf - (x - scene.deposit.centre).abs())).max(0.0);
         let mut pts = vec![];
