@@ -34,6 +34,7 @@ fn model_delta(
             dx: 2.0 * half_width / cells as f64,
             limiter: Default::default(),
             local_speed,
+            density_ratio: 1.0,
         },
     )
 }
@@ -250,6 +251,7 @@ fn radial_model(cells: usize, radius: f64, mu_s: f64, alpha: f64, delta: f64) ->
             dx: radius / cells as f64,
             limiter: Default::default(),
             local_speed: LocalSpeed::PerLayer,
+            density_ratio: 1.0,
         },
     )
 }
@@ -316,4 +318,96 @@ fn radial_rhs_conserves_each_layer() {
     assert!(vol(&fl).abs() < 1e-13 * scale, "{}", vol(&fl));
     let plain: f64 = fu.iter().sum();
     assert!(plain.abs() > 1e-6 * scale, "unweighted sum {plain}");
+}
+
+/// The model at density ratio `r` (planar or on annuli): the face flux of
+/// docs/theory/density-ratio.md, which also depends on the bed slope.
+fn density_model(
+    cells: usize,
+    half: f64,
+    mu_s: f64,
+    r: f64,
+    speed: LocalSpeed,
+    radial: bool,
+) -> UniformModel {
+    let grid = if radial {
+        Grid::radial(half, cells)
+    } else {
+        Grid::new(half, cells)
+    };
+    let dx = grid.dx;
+    UniformModel::new(
+        grid,
+        FluxParams {
+            yield_fn: YieldFunction { mu_s, delta: 1e-9 },
+            alpha: 1.0,
+            dx,
+            limiter: Default::default(),
+            local_speed: speed,
+            density_ratio: r,
+        },
+    )
+}
+
+/// r ≠ 1 at random states (partial yield and sign changes of N inside the layer among them)
+/// and at the levee state, planar and on annuli, both local speeds: the same bounds as at
+/// r = 1 (double-double 1e-9, f64 ladder 1e-6 at the random states). At the levee state the
+/// bed yields over part of its depth within √δ of its slopes' yield points, a switch f64
+/// differences cannot resolve (their ladder reached 1.8e-4 there at r = 0.5), so it is
+/// checked in double-double only, as the sharp-yield state of `physical_levee_state` is.
+#[test]
+fn density_ratio_states() {
+    let mut rng = rand::rngs::StdRng::seed_from_u64(27);
+    for r in [0.5, 2.0] {
+        for radial in [false, true] {
+            for speed in SPEEDS {
+                for mu_s in [0.25, 0.0] {
+                    let m = density_model(24, 1.0, mu_s, r, speed, radial);
+                    let y: Vec<f64> = (0..m.len())
+                        .map(|i| {
+                            if i % 2 == 0 {
+                                rng.random_range(1e-5..1.0)
+                            } else {
+                                rng.random_range(0.5..1.5)
+                            }
+                        })
+                        .collect();
+                    let (err, skipped) = check(&m, &y);
+                    assert!(
+                        err <= 1e-6,
+                        "r={r} radial={radial} {speed:?} mu_s={mu_s}: rel error {err:e}"
+                    );
+                    assert!(skipped <= m.len() / 10, "{skipped} kinked columns");
+                    check_pattern(&m, &y);
+                }
+                let m = density_model(80, 4.0, 0.25, r, speed, radial);
+                let mut y = Vec::new();
+                for &xi in &m.grid.x {
+                    y.extend(pond_in_levees(xi, 0.25));
+                }
+                untie(&mut y, 31);
+                check_double_double(&m, &y);
+                check_pattern(&m, &y);
+            }
+        }
+    }
+}
+
+/// The density-ratio flux conserves each layer's discrete volume exactly, as any flux does in
+/// this finite-volume form.
+#[test]
+fn density_ratio_rhs_conserves_each_layer() {
+    let mut rng = rand::rngs::StdRng::seed_from_u64(9);
+    for radial in [false, true] {
+        let m = density_model(50, 1.0, 0.25, 2.0, LocalSpeed::PerLayer, radial);
+        let y: Vec<f64> = (0..m.len()).map(|_| rng.random_range(0.0..1.0)).collect();
+        let mut f = vec![0.0; m.len()];
+        m.rhs_inplace(&y, &mut f);
+        let (fu, fl) = UniformModel::unpack(&f);
+        let scale = m
+            .grid
+            .integrate(&fu.iter().map(|v| v.abs()).collect::<Vec<_>>());
+        assert!(m.grid.integrate(&fu).abs() < 1e-13 * scale);
+        assert!(m.grid.integrate(&fl).abs() < 1e-13 * scale);
+    }
 }

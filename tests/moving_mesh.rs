@@ -26,6 +26,7 @@ fn flux(dx: f64) -> FluxParams {
         dx,
         limiter: Limiter::Minmod,
         local_speed: Default::default(),
+        density_ratio: 1.0,
     }
 }
 
@@ -167,6 +168,49 @@ fn moving_mesh_jacobian_at_states_of_a_run() {
             assert!(
                 e <= bound,
                 "mirror {mirror}, state {k}: double-double error {e:e} > {bound:e}"
+            );
+        }
+    }
+}
+
+/// The same at density ratios 0.5 and 2 (the bed slope is a sixth face quantity, chained
+/// through the layer's hand-written partials): states of short figure-2 runs.
+#[test]
+fn moving_mesh_jacobian_at_density_ratios() {
+    use levee::run::Setup;
+    use levee::validation::jacobian::jacobian_dd_error;
+    for r in [0.5, 2.0] {
+        let set: Vec<String> = [
+            "domain.cells=200",
+            "domain.mesh=moving",
+            "t_end=0.5",
+            "output.times=[0.1,0.5]",
+            "domain.mirror=true",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .chain(std::iter::once(format!("physics.density_ratio={r}")))
+        .collect();
+        let scene = levee::scene::Scene::from_toml_str("", &set).unwrap();
+        let setup = Setup::new(&scene).unwrap();
+        let y0 = setup.y0();
+        let mut rec = Recorder::default();
+        let out = setup.integrate(&scene, &scene.output_times(), &mut rec);
+        assert!(out.status.is_completed(), "r = {r}: {}", out.status);
+        let m = setup.discretisation.moving().unwrap();
+        let states = rec.states.iter().chain(std::iter::once(&y0));
+        for (k, y) in states.enumerate() {
+            let mut rng = rand::rngs::StdRng::seed_from_u64(k as u64);
+            let y: Vec<f64> = y
+                .iter()
+                .map(|v| v * (1.0 + 1e-9 * rng.random_range(-1.0..1.0)))
+                .collect();
+            let e = jacobian_dd_error(m, &y);
+            let bound = jacobian_bound(m, &y);
+            eprintln!("r = {r}, state {k}: double-double error {e:.2e} (bound {bound:.1e})");
+            assert!(
+                e <= bound,
+                "r = {r}, state {k}: double-double error {e:e} > {bound:e}"
             );
         }
     }

@@ -25,8 +25,15 @@
 //! `yielded_length` (𝓛 of fig 5c) of the yielded band below the liquid: the total length, both
 //! sides together, of the cell faces where `|∂H/∂x| > μ_s` and both neighbouring cells carry
 //! liquid above the film.
+//!
+//! With a density ratio `r > 1` (docs/theory/density-ratio.md §6) the linearised equations are
+//! backward-parabolic wherever the bed yields beneath the liquid: `illposed_length` is the
+//! total length of the faces where both neighbouring cells carry liquid and the test of §6.6
+//! ([`ill_posed_flag`]) flags the face, at the mean state with the central gradients `H_x`, `h_l,x`.
 
 use crate::model::grid::{Geometry, Grid};
+use crate::model::physics::density::{ill_posed_flag, SideParams};
+use crate::model::physics::rheology::YieldFunction;
 
 /// Liquid thicker than the film by this much counts as liquid (liquid extent, yielded band,
 /// domain-end warning).
@@ -39,7 +46,7 @@ pub const DISTURBANCE_THRESHOLD: f64 = 1e-3;
 pub const EDGE_CELLS: usize = 5;
 
 /// Number of diagnostics.
-pub const N_DIAGNOSTICS: usize = 14;
+pub const N_DIAGNOSTICS: usize = 15;
 
 /// Names, units and meanings of the diagnostics, in the order of [`Diagnostics::values`].
 /// The single source of the dataset names, `units` and `long_name` attributes in the file.
@@ -98,6 +105,11 @@ pub const DIAGNOSTICS: [(&str, &str, &str); N_DIAGNOSTICS] = [
         "length of the yielded band below the liquid, |dH/dx| > mu_s, both sides (fig 5c); its radial width axisymmetric",
     ),
     ("crest_height", "L", "granular thickness at the lower of the two crests"),
+    (
+        "illposed_length",
+        "L",
+        "length of bed under the liquid where the linearised equations are backward-parabolic (density ratio r > 1 and the bed yields somewhere in the column); 0 for r <= 1",
+    ),
 ];
 
 /// What the diagnostics need besides the layers.
@@ -133,6 +145,8 @@ pub struct Diagnostics {
     pub x_f: f64,
     pub yielded_length: f64,
     pub crest_height: f64,
+    /// Length of ill-posed bed under the liquid (0 unless `r > 1`).
+    pub illposed_length: f64,
 }
 
 /// Indices of the two crests (maxima of `h_l` left and right of `centre`); on a radius the
@@ -167,9 +181,78 @@ pub fn yielded_faces(grid: &Grid, h_u: &[f64], h_l: &[f64], p: &DiagnosticParams
         .collect()
 }
 
+/// Whether each face `j + 1/2` is ill posed (§6.6 of docs/theory/density-ratio.md): both
+/// neighbouring cells carry liquid above the film, `r > 1`, and the bed yields somewhere in the
+/// column at the face's mean state and central gradients. All false for `r <= 1`.
+pub fn illposed_faces(
+    grid: &Grid,
+    h_u: &[f64],
+    h_l: &[f64],
+    p: &DiagnosticParams,
+    density_ratio: f64,
+) -> Vec<bool> {
+    let n = grid.cells().saturating_sub(1);
+    if density_ratio <= 1.0 {
+        return vec![false; n];
+    }
+    let side = SideParams {
+        // δ only sizes λ_min, which the flag does not use
+        yield_fn: YieldFunction {
+            mu_s: p.mu_s,
+            delta: 0.0,
+        },
+        alpha: 1.0,
+        density_ratio,
+    };
+    let liquid = |j: usize| h_u[j] - p.film > LIQUID_THRESHOLD;
+    (0..n)
+        .map(|j| {
+            if !(liquid(j) && liquid(j + 1)) {
+                return false;
+            }
+            let hx = (h_u[j + 1] + h_l[j + 1] - h_u[j] - h_l[j]) / grid.dx;
+            let hlx = (h_l[j + 1] - h_l[j]) / grid.dx;
+            let (u, l) = (0.5 * (h_u[j] + h_u[j + 1]), 0.5 * (h_l[j] + h_l[j + 1]));
+            ill_posed_flag(&side, u, l, hx, hlx)
+        })
+        .collect()
+}
+
+/// The x ranges `[(from, to)]` (face positions) of the runs of consecutive flagged faces.
+pub fn flagged_ranges(grid: &Grid, flags: &[bool]) -> Vec<(f64, f64)> {
+    let face = |j: usize| 0.5 * (grid.x[j] + grid.x[j + 1]);
+    let mut out: Vec<(f64, f64)> = Vec::new();
+    let mut start = None;
+    for (j, &f) in flags.iter().enumerate() {
+        match (f, start) {
+            (true, None) => start = Some(j),
+            (false, Some(a)) => {
+                out.push((face(a), face(j - 1)));
+                start = None;
+            }
+            _ => {}
+        }
+    }
+    if let Some(a) = start {
+        out.push((face(a), face(flags.len() - 1)));
+    }
+    out
+}
+
 impl Diagnostics {
-    /// Compute from the layers.
+    /// Compute from the layers, for the paper's single density (`r = 1`).
     pub fn compute(grid: &Grid, h_u: &[f64], h_l: &[f64], p: &DiagnosticParams) -> Self {
+        Self::compute_with_ratio(grid, h_u, h_l, p, 1.0)
+    }
+
+    /// Compute from the layers at density ratio `r` (which only the ill-posed length uses).
+    pub fn compute_with_ratio(
+        grid: &Grid,
+        h_u: &[f64],
+        h_l: &[f64],
+        p: &DiagnosticParams,
+        density_ratio: f64,
+    ) -> Self {
         let n = grid.cells();
         let (left, right) = crests(grid, h_l, p.centre);
         let spill = match grid.geometry {
@@ -218,6 +301,11 @@ impl Diagnostics {
             x_f,
             yielded_length: yielded.iter().filter(|&&y| y).count() as f64 * grid.dx,
             crest_height: spill,
+            illposed_length: illposed_faces(grid, h_u, h_l, p, density_ratio)
+                .iter()
+                .filter(|&&y| y)
+                .count() as f64
+                * grid.dx,
         }
     }
 
@@ -238,6 +326,7 @@ impl Diagnostics {
             self.x_f,
             self.yielded_length,
             self.crest_height,
+            self.illposed_length,
         ]
     }
 }

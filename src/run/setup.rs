@@ -71,6 +71,7 @@ impl Setup {
             dx: grid.dx,
             limiter: Default::default(),
             local_speed: scene.regularisation.local_speed,
+            density_ratio: scene.physics.density_ratio,
         };
         // `Scene::mesh` alone decides (resume and inspect read it too)
         let discretisation = match scene.mesh() {
@@ -187,7 +188,13 @@ impl Setup {
     /// Diagnostics of a whole-domain state vector.
     pub fn diagnostics(&self, scene: &Scene, y: &[f64]) -> Diagnostics {
         let (h_u, h_l) = UniformModel::unpack(y);
-        Diagnostics::compute(&self.grid, &h_u, &h_l, &self.diagnostic_params(scene))
+        Diagnostics::compute_with_ratio(
+            &self.grid,
+            &h_u,
+            &h_l,
+            &self.diagnostic_params(scene),
+            scene.physics.density_ratio,
+        )
     }
 }
 

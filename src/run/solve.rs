@@ -117,6 +117,8 @@ struct FileObserver<'a> {
     guard: Option<(f64, String)>,
     /// `(t, max h_l)` at the output times, for the stage detection.
     max_h_l: Vec<(f64, f64)>,
+    /// When and where the outputs were ill posed (density ratio `r > 1`).
+    illposed: crate::analysis::illposed::IllPosedLog,
     /// Checkpoints of the full state.
     checkpoint: checkpoint::Checkpointer,
 }
@@ -137,6 +139,12 @@ impl FileObserver<'_> {
         if self.edge.is_none() {
             let p = self.setup.diagnostic_params(self.scene);
             self.edge = edge_warning(&h_u, &h_l, &p, self.setup.grid.geometry).map(|w| (t, w));
+        }
+        if d.illposed_length > 0.0 {
+            let p = self.setup.diagnostic_params(self.scene);
+            let r = self.scene.physics.density_ratio;
+            let g = &self.setup.grid;
+            self.illposed.observe(t, g, &h_u, &h_l, &p, r);
         }
         self.max_h_l.push((t, d.max_h_l));
         self.last = d;
@@ -271,6 +279,7 @@ pub fn run_scene_from(
         edge: None,
         guard: None,
         max_h_l: resume.map(|r| r.max_h_l.clone()).unwrap_or_default(),
+        illposed: Default::default(),
         checkpoint: checkpoint::Checkpointer::new(scene, baseline),
     };
     if resume.is_none() {
@@ -295,6 +304,7 @@ pub fn run_scene_from(
         .flatten()
         .map(|(t, w)| format!("from t = {t:.4e}: {w}"))
         .collect();
+    warnings.extend(obs.illposed.warning(scene.physics.density_ratio));
     if let Some(e) = obs.checkpoint.error.take() {
         warnings.push(format!("writing a checkpoint failed: {e}"));
     }

@@ -3,10 +3,14 @@
 //!
 //! * `α = b √(m L Δρ g) / η` (paper eq. 2.13) replaces `physics.alpha`;
 //! * `T_g = 3 b √m / √(Δρ g L)` (eq. 2.10) converts times to seconds;
+//! * both use the bed's excess density `Δρ = delta_rho` (docs/theory/density-ratio.md §3:
+//!   the bed's stresses set the time scale), and `r = delta_rho_liquid / delta_rho`
+//!   replaces `physics.density_ratio` (1 when `delta_rho_liquid` is not given, the paper's
+//!   single density);
 //! * `deposit_height` and `deposit_half_width` (metres), when given, replace
 //!   `deposit.height` and `deposit.half_width` (divided by `L`), and `bed.thickness` is 1;
 //! * with `gamma`, `contact_angle` and `grain_diameter`, the capillary entry thickness
-//!   `H_c = 2 γ |cos θ| / (a Δρ g)` with pore-throat radius `a = d / 6` (a third of the grain
+//!   `H_c = 2 γ |cos θ| / (a Δρ_u g)` (the liquid's weight pushes it into the pores) with pore-throat radius `a = d / 6` (a third of the grain
 //!   radius, §4) is reported against the deposit height: liquid thicker than `H_c` would
 //!   percolate into the bed, which the model excludes.
 //!
@@ -36,13 +40,22 @@ fn de_opt_f64<'de, D: Deserializer<'de>>(d: D) -> Result<Option<f64>, D::Error> 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
 pub struct Physical {
-    /// Excess density of both layers over the ambient, Δρ (kg m⁻³). > 0.
+    /// Excess density of the bed over the ambient, Δρ_l (kg m⁻³), and of the liquid too
+    /// unless `delta_rho_liquid` is given. > 0.
     #[serde(
         default,
         deserialize_with = "de_opt_f64",
         skip_serializing_if = "Option::is_none"
     )]
     pub delta_rho: Option<f64>,
+    /// Excess density of the liquid over the ambient, Δρ_u (kg m⁻³). Optional (default
+    /// `delta_rho`), > 0.
+    #[serde(
+        default,
+        deserialize_with = "de_opt_f64",
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub delta_rho_liquid: Option<f64>,
     /// Gravity g (m s⁻²). Default 9.81. > 0.
     #[serde(
         default,
@@ -127,6 +140,10 @@ pub struct Derived {
     pub t_g: f64,
     /// Length scale L, metres.
     pub length: f64,
+    /// Density ratio r = Δρ_u / Δρ_l.
+    pub density_ratio: f64,
+    /// The two excess densities (Δρ_u, Δρ_l), kg m⁻³.
+    pub delta_rho: (f64, f64),
     /// Deposit height in metres, when known.
     pub deposit_height: Option<f64>,
     /// Capillary entry thickness 2γ|cos θ|/(aΔρg), a = d/6, metres, when γ, θ and d are given.
@@ -167,10 +184,11 @@ impl Physical {
             self.m.unwrap_or(nan),
             self.bed_thickness.unwrap_or(nan),
         );
+        let drho_u = self.delta_rho_liquid.unwrap_or(drho);
         let entry_thickness = match (self.gamma, self.contact_angle, self.grain_diameter) {
             (Some(gamma), Some(theta), Some(d)) => {
                 let a = d / 6.0;
-                Some(2.0 * gamma * theta.to_radians().cos().abs() / (a * drho * g))
+                Some(2.0 * gamma * theta.to_radians().cos().abs() / (a * drho_u * g))
             }
             _ => None,
         };
@@ -178,6 +196,8 @@ impl Physical {
             alpha: b * (m * l * drho * g).sqrt() / eta,
             t_g: 3.0 * b * m.sqrt() / (drho * g * l).sqrt(),
             length: l,
+            density_ratio: drho_u / drho,
+            delta_rho: (drho_u, drho),
             deposit_height: self.deposit_height,
             entry_thickness,
         }
@@ -195,6 +215,11 @@ impl Derived {
             self.length,
             t_end,
             t_end * self.t_g
+        );
+        let (u, l) = self.delta_rho;
+        out += &format!(
+            "  densities: liquid {u} kg/m^3, bed {l} kg/m^3 in excess of the ambient: density ratio r = {:.4}\n",
+            self.density_ratio
         );
         if let Some(h) = self.entry_thickness {
             let dep = self
@@ -231,6 +256,9 @@ impl Derived {
         put("alpha", self.alpha)?;
         put("T_g_seconds", self.t_g)?;
         put("L_metres", self.length)?;
+        put("density_ratio", self.density_ratio)?;
+        put("delta_rho_liquid", self.delta_rho.0)?;
+        put("delta_rho_bed", self.delta_rho.1)?;
         if let Some(h) = self.entry_thickness {
             put("capillary_entry_thickness_metres", h)?;
         }
@@ -279,6 +307,18 @@ mod tests {
         assert!((d.t_g - 6.06e-4).abs() < 0.01e-4, "{d:?}");
         let h = d.entry_thickness.unwrap();
         assert!((h - 0.636).abs() < 0.005, "{d:?}");
+        assert_eq!(d.density_ratio, 1.0);
+        // a liquid twice as dense as the bed: r = 2, alpha and T_g unchanged (the bed's Δρ),
+        // the entry thickness halved (the liquid's weight)
+        let heavy = Physical {
+            delta_rho: Some(500.0),
+            delta_rho_liquid: Some(1000.0),
+            ..p.clone()
+        }
+        .derive();
+        assert_eq!(heavy.density_ratio, 2.0);
+        assert!((heavy.alpha - d.alpha / 2f64.sqrt()).abs() < 1e-12);
+        assert!((heavy.entry_thickness.unwrap() - h).abs() < 1e-12);
         let missing = Physical {
             eta: None,
             ..p.clone()

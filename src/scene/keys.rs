@@ -160,14 +160,14 @@ impl Key {
 /// The sections in order, with the doc line `levee scene` prints and whether they are optional
 /// (absent from the default scene).
 pub const SECTIONS: &[(&str, &str, bool)] = &[
-    ("physics", "The two dimensionless parameters of the model (paper §2).", false),
+    ("physics", "The dimensionless parameters of the model (paper §2, and the density ratio of docs/theory/density-ratio.md).", false),
     ("bed", "The granular bed.", false),
     ("deposit", "The initial viscous deposit on top of the bed.", false),
     ("domain", "The domain [-half_width, half_width] and its grid of N cells, dx = 2 half_width / N. Give `cells` or `dx`: setting only `cells` drops the default dx; if both are given they must agree.", false),
     ("regularisation", "The two regularisations of Appendix A.", false),
     ("solver", "Time integration.", false),
     ("output", "The output file and the times at which the state is saved: the union of `times`, the log-spaced series t_min 10^(k / per_decade), k = 0, 1, ..., up to t_end, and t_end itself.", false),
-    ("physical", "Dimensional mode (SI units): derives physics.alpha (eq. 2.13) and T_g (eq. 2.10) and, if given in metres, the deposit size (bed.thickness = 1). delta_rho, eta, b, m and bed_thickness are required. Example: data/scenes/sulphide.toml.", true),
+    ("physical", "Dimensional mode (SI units): derives physics.alpha (eq. 2.13) and T_g (eq. 2.10), both with the bed's excess density, physics.density_ratio from the two excess densities and, if given in metres, the deposit size (bed.thickness = 1). delta_rho, eta, b, m and bed_thickness are required. Example: data/scenes/sulphide.toml.", true),
     ("sweep", "Used by `levee sweep` (ignored by `levee run`): every combination of the listed values is a member. Example: data/scenes/paper/fig8a.toml.", true),
 ];
 
@@ -214,6 +214,9 @@ pub const KEYS: &[Key] = &[
     key!("physics", "alpha", Some("1.0"), Range::Positive,
         "Viscosity ratio alpha = b sqrt(m L drho g) / eta (eq. 2.13): the granular \"viscosity\" relative to that of the liquid.",
         |s| Value::Num(s.physics.alpha)),
+    key!("physics", "density_ratio", Some("1.0"), Range::Positive,
+        "Density ratio r = drho_liquid / drho_bed of the two layers' excess densities (docs/theory/density-ratio.md); 1 is the paper's model. For r > 1 the model is ill posed wherever the bed yields under the liquid: the run reports it (diagnostic illposed_length).",
+        |s| Value::Num(s.physics.density_ratio)),
     key!("bed", "thickness", Some("1.0"), Range::Positive,
         "Initial thickness of the flat granular bed (the length scale L).",
         |s| Value::Num(s.bed.thickness)),
@@ -310,7 +313,9 @@ pub const KEYS: &[Key] = &[
         "... and at least every this many seconds of wall time.",
         |s| Value::Num(s.output.checkpoint_seconds)),
     key!("physical", "delta_rho", None, "1000.0", Range::Positive, "",
-        "Excess density of both layers over the ambient (kg/m^3); required.", |s| phys(s, |p| p.delta_rho)),
+        "Excess density of the bed over the ambient (grain density times solid fraction, kg/m^3), and of the liquid too unless delta_rho_liquid is given; required.", |s| phys(s, |p| p.delta_rho)),
+    key!("physical", "delta_rho_liquid", None, "1000.0", Range::Positive, "",
+        "Excess density of the liquid over the ambient (kg/m^3); default delta_rho. Replaces physics.density_ratio by delta_rho_liquid / delta_rho.", |s| phys(s, |p| p.delta_rho_liquid)),
     key!("physical", "g", None, "9.81", Range::Positive, "", "Gravity (m/s^2); default 9.81.",
         |s| phys(s, |p| p.g)),
     key!("physical", "eta", None, "20.0", Range::Positive, "",
@@ -486,6 +491,7 @@ impl Default for Physics {
         Physics {
             mu_s: key_default("physics.mu_s"),
             alpha: key_default("physics.alpha"),
+            density_ratio: key_default("physics.density_ratio"),
         }
     }
 }

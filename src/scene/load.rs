@@ -286,7 +286,7 @@ impl Scene {
         Ok(scene)
     }
 
-    /// Dimensional mode: replace `physics.alpha` (and the deposit size given in metres, with
+    /// Dimensional mode: replace `physics.alpha` and `physics.density_ratio` (and the deposit size given in metres, with
     /// `bed.thickness = 1`) by the values derived from `[physical]`, if present and valid.
     pub fn apply_physical(&mut self) {
         let Some(p) = &self.physical else { return };
@@ -295,6 +295,7 @@ impl Scene {
         }
         let d = p.derive();
         self.physics.alpha = d.alpha;
+        self.physics.density_ratio = d.density_ratio;
         self.bed.thickness = 1.0;
         if let Some(h) = p.deposit_height {
             self.deposit.height = h / d.length;

@@ -99,6 +99,7 @@ fn known_keys_match_struct_fields() {
     let one = Some(1.0);
     s.physical = Some(crate::scene::dimensional::Physical {
         delta_rho: one,
+        delta_rho_liquid: one,
         g: one,
         eta: one,
         b: one,

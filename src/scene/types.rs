@@ -61,9 +61,13 @@ pub struct Physics {
     /// Yield gradient `mu_s` (eqs. 2.4, 2.7).
     #[serde(deserialize_with = "de_f64")]
     pub mu_s: f64,
-    /// Viscosity ratio `alpha = b sqrt(m L Δρ g) / η` (eq. 2.13).
+    /// Viscosity ratio `alpha = b sqrt(m L Δρ g) / η` (eq. 2.13), with the bed's `Δρ_l`.
     #[serde(deserialize_with = "de_f64")]
     pub alpha: f64,
+    /// Density ratio `r = Δρ_u / Δρ_l` of the liquid's excess density to the bed's
+    /// (docs/theory/density-ratio.md); 1 is the paper's model.
+    #[serde(deserialize_with = "de_f64")]
+    pub density_ratio: f64,
 }
 
 /// `[bed]`: the granular layer.

@@ -2,14 +2,14 @@
 
 use super::cases::{
     analytic_jacobian, bdf_vs_rk4, conservation, conservation_axisym, converged_alpha,
-    grid_convergence, huppert_similarity, regularisation_sensitivity, runs_in, stage1_shape, Case,
-    Mode,
+    density_conservation, density_flux, density_one, grid_convergence, huppert_similarity,
+    regularisation_sensitivity, runs_in, stage1_shape, Case, Mode,
 };
 use super::report::CaseResult;
 
 /// The suite's runs in report order, by case name (`conservation` also reports `symmetry`;
 /// `converged_alpha` runs only in the full mode, see [`runs_in`]).
-pub const SUITE: [&str; 10] = [
+pub const SUITE: [&str; 16] = [
     "huppert",
     "huppert_axisym",
     "stage1",
@@ -20,6 +20,12 @@ pub const SUITE: [&str; 10] = [
     "grid",
     "regularisation",
     "converged_alpha",
+    "density_flux",
+    "density_one",
+    "density_conservation",
+    "huppert_density",
+    "grid_density_light",
+    "grid_density_heavy",
 ];
 
 /// Run one case of [`SUITE`] in `mode`.
@@ -31,13 +37,20 @@ pub fn run_case(name: &str, mode: Mode) -> Result<Vec<CaseResult>, String> {
     }
     let case = Case::load(name, mode)?;
     match name {
-        "huppert" | "huppert_axisym" => Ok(vec![huppert_similarity::run(&case)?]),
+        "huppert" | "huppert_axisym" | "huppert_density" => {
+            Ok(vec![huppert_similarity::run(&case)?])
+        }
         "stage1" => Ok(vec![stage1_shape::run(&case)?]),
         "conservation" => conservation::run(&case, &Case::load("symmetry", mode)?),
         "conservation_axisym" => Ok(vec![conservation_axisym::run(&case)?]),
         "jacobian" => Ok(vec![analytic_jacobian::run(&case)?]),
         "bdf_vs_rk4" => Ok(vec![bdf_vs_rk4::run(&case)?]),
-        "grid" => Ok(vec![grid_convergence::run(&case)?]),
+        "grid" | "grid_density_light" | "grid_density_heavy" => {
+            Ok(vec![grid_convergence::run(&case)?])
+        }
+        "density_flux" => Ok(vec![density_flux::run(&case)?]),
+        "density_one" => Ok(vec![density_one::run(&case)?]),
+        "density_conservation" => Ok(vec![density_conservation::run(&case)?]),
         "regularisation" => Ok(vec![regularisation_sensitivity::run(&case)?]),
         "converged_alpha" => Ok(vec![converged_alpha::run(&case)?]),
         other => Err(format!(

@@ -135,7 +135,8 @@ pub struct LayerFace {
     /// The averages of the cells either side of the node.
     pub w1: f64,
     pub w2: f64,
-    /// Partials of this layer's part `(w2 − w1) · inv_mid` of the free-surface slope.
+    /// Partials of this layer's part `(w2 − w1) · inv_mid` of the free-surface slope (the bed
+    /// layer's alone is the bed slope's, needed when the density ratio is not 1).
     pub dslope: Grad,
 }
 
@@ -146,7 +147,7 @@ mod tests {
     use crate::model::physics::real::Real;
 
     /// The generic path: averages from contents and nodes, then [`FaceStates::nonuniform`].
-    fn generic<R: Real>(limiter: Limiter, q: &[[R; 4]; 2], xs: &[R; 5], dref: f64) -> [R; 5] {
+    fn generic<R: Real>(limiter: Limiter, q: &[[R; 4]; 2], xs: &[R; 5], dref: f64) -> [R; 6] {
         let mut w = [R::cst(0.0); 8];
         let mut xc = [R::cst(0.0); 4];
         let mut dx = [R::cst(0.0); 4];
@@ -159,7 +160,7 @@ mod tests {
             dx[k] = width;
         }
         let st = FaceStates::nonuniform(limiter, &w, &xc, &dx);
-        [st.um, st.lm, st.up, st.lp, st.s]
+        [st.um, st.lm, st.up, st.lp, st.s, st.sl]
     }
 
     #[test]
@@ -182,8 +183,10 @@ mod tests {
                 let geo = WindowGeometry::new(&xs, dref);
                 let (u, l) = (geo.layer(limiter, &q[0]), geo.layer(limiter, &q[1]));
                 let s = ((u.w2 + l.w2) - (u.w1 + l.w1)) * geo.inv_mid();
+                // the bed slope (density ratio r ≠ 1): layer l's part of s alone
+                let sl = (l.w2 - l.w1) * geo.inv_mid();
                 // values to the bit: the same operations
-                assert_eq!([u.m, l.m, u.p, l.p, s], exact.map(|d| d.v));
+                assert_eq!([u.m, l.m, u.p, l.p, s, sl], exact.map(|d| d.v));
                 // partials of layer `c`'s quantity over the 13 seeds
                 let spread = |g: &Grad, c: usize| {
                     let mut d = [0.0; 13];
@@ -206,8 +209,9 @@ mod tests {
                     spread(&u.dp, 0).to_vec(),
                     spread(&l.dp, 1).to_vec(),
                     ds,
+                    spread(&l.dslope, 1).to_vec(),
                 ];
-                for (name, (h, e)) in ["um", "lm", "up", "lp", "s"]
+                for (name, (h, e)) in ["um", "lm", "up", "lp", "s", "sl"]
                     .iter()
                     .zip(hand.iter().zip(exact))
                 {

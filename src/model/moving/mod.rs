@@ -512,40 +512,11 @@ impl MovingMeshModel {
         let geo = WindowGeometry::new(&xs, self.dref);
         let limiter = self.flux.limiter;
         let (u, l) = (geo.layer(limiter, &q[0]), geo.layer(limiter, &q[1]));
-        let z = |k: usize, v: f64| Dual::<8>::var(v, k);
-        let st = FaceStates {
-            um: z(0, u.m),
-            lm: z(1, l.m),
-            up: z(2, u.p),
-            lp: z(3, l.p),
-            s: z(4, ((u.w2 + l.w2) - (u.w1 + l.w1)) * geo.inv_mid()),
+        let d = if self.flux.two_densities() {
+            self.node_partials::<9>(i, &geo, &u, &l, &xs, &cells, &slot, &node_slot)
+        } else {
+            self.node_partials::<8>(i, &geo, &u, &l, &xs, &cells, &slot, &node_slot)
         };
-        let out = self.node_outputs(i, &st, &[z(5, xs[1]), z(6, xs[2]), z(7, xs[3])]);
-        // each output's partials over the window: through both layers' states and the slope,
-        // and directly through the middle three nodes
-        let mut d = [[0.0; WINDOW]; 3];
-        for (o, row) in out.iter().zip(d.iter_mut()) {
-            let g = o.d;
-            let mut local = [[0.0; LOCAL]; 2];
-            let layers = [(&u, g[0], g[2]), (&l, g[1], g[3])];
-            for ((f, m, p), lo) in layers.into_iter().zip(local.iter_mut()) {
-                for j in 0..LOCAL {
-                    lo[j] = m * f.dm[j] + p * f.dp[j] + g[4] * f.dslope[j];
-                }
-            }
-            for k in 1..=3 {
-                local[0][node(k)] += g[4 + k];
-            }
-            for (k, &c) in cells.iter().enumerate() {
-                row[slot(PER_CELL * c)] += local[0][k];
-                row[slot(PER_CELL * c + 1)] += local[1][k];
-            }
-            for (k, ns) in node_slot.iter().enumerate() {
-                if let Some((sl, sg)) = *ns {
-                    row[sl] += sg * (local[0][node(k)] + local[1][node(k)]);
-                }
-            }
-        }
         let [fu, fl, v] = &d;
         let pos = &self.positions[i - 1];
         for s in 0..WINDOW {
@@ -561,6 +532,69 @@ impl MovingMeshModel {
             block[3] += du;
             block[4] += dl;
         }
+    }
+
+    /// Node `i`'s three outputs' partials over the window: the flux and node velocity on
+    /// `Dual<K>` over the face states `(w⁻_u, w⁻_l, w⁺_u, w⁺_l, s)` — with the bed slope `s_l`
+    /// as a sixth when `r ≠ 1` (`K = 9`) — and the middle three nodes, chained through each
+    /// layer's hand-written partials. `K = 8` is the paper's model, operation for operation.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn node_partials<const K: usize>(
+        &self,
+        i: usize,
+        geo: &WindowGeometry,
+        u: &faces::LayerFace,
+        l: &faces::LayerFace,
+        xs: &[f64; 5],
+        cells: &[usize; 4],
+        slot: &impl Fn(usize) -> usize,
+        node_slot: &[Option<(usize, f64)>; 5],
+    ) -> [[f64; WINDOW]; 3] {
+        let z = |k: usize, v: f64| Dual::<K>::var(v, k);
+        // first of the three node seeds; the bed slope's seed (K = 9) sits before them
+        let nb = K - 3;
+        let sl = (l.w2 - l.w1) * geo.inv_mid();
+        let st = FaceStates {
+            um: z(0, u.m),
+            lm: z(1, l.m),
+            up: z(2, u.p),
+            lp: z(3, l.p),
+            s: z(4, ((u.w2 + l.w2) - (u.w1 + l.w1)) * geo.inv_mid()),
+            sl: if K == 9 { z(5, sl) } else { Dual::cst(sl) },
+        };
+        let out = self.node_outputs(i, &st, &[z(nb, xs[1]), z(nb + 1, xs[2]), z(nb + 2, xs[3])]);
+        // each output's partials over the window: through both layers' states and the slopes,
+        // and directly through the middle three nodes
+        let mut d = [[0.0; WINDOW]; 3];
+        for (o, row) in out.iter().zip(d.iter_mut()) {
+            let g = o.d;
+            let mut local = [[0.0; LOCAL]; 2];
+            let layers = [(u, g[0], g[2]), (l, g[1], g[3])];
+            for ((f, m, p), lo) in layers.into_iter().zip(local.iter_mut()) {
+                for j in 0..LOCAL {
+                    lo[j] = m * f.dm[j] + p * f.dp[j] + g[4] * f.dslope[j];
+                }
+            }
+            if K == 9 {
+                for j in 0..LOCAL {
+                    local[1][j] += g[5] * l.dslope[j];
+                }
+            }
+            for k in 1..=3 {
+                local[0][node(k)] += g[nb + k - 1];
+            }
+            for (k, &c) in cells.iter().enumerate() {
+                row[slot(PER_CELL * c)] += local[0][k];
+                row[slot(PER_CELL * c + 1)] += local[1][k];
+            }
+            for (k, ns) in node_slot.iter().enumerate() {
+                if let Some((sl, sg)) = *ns {
+                    row[sl] += sg * (local[0][node(k)] + local[1][node(k)]);
+                }
+            }
+        }
+        d
     }
 }
 

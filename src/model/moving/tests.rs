@@ -26,6 +26,7 @@ fn model(mirror: bool) -> MovingMeshModel {
         dx: 0.1,
         limiter: Limiter::Minmod,
         local_speed: Default::default(),
+        density_ratio: 1.0,
     };
     MovingMeshModel::new(&layout, flux).unwrap()
 }

@@ -13,6 +13,13 @@
 //! Q_i    = ½[G_i(w⁻, s) + G_i(w⁺, s)] − ½ a_i (w⁺_i − w⁻_i)      (Kurganov & Tadmor 2000, 3.5)
 //! ```
 //!
+//! **Density ratio.** With `r = Δρ_u/Δρ_l ≠ 1` (docs/theory/density-ratio.md) the bed's
+//! friction varies with depth and the fluxes depend on two gradients: each side's `G` is
+//! [`side_terms`] of its state and the face's central gradients `X = r s`, `Y = (1 − r) s_l`,
+//! with `s_l = (h_l,{j+1} − h_l,j)/Δx` the bed slope across the face, and the local speeds come
+//! from the same quadrature (the derivatives at fixed gradients). At `r = 1` exactly the
+//! closed form above is kept, so the paper's model runs the same operations as before.
+//!
 //! At fixed slope the fluxes are kinematic waves in the layer thicknesses (the steep liquid
 //! front of stage 2 is a shock of `Q_u ≈ ∓α μ_s h_u³`); the `a_i` term is KT's numerical
 //! viscosity for them, of second order where the solution is smooth (`w⁺ − w⁻ = O(Δx²)`) and
@@ -23,6 +30,7 @@
 //! values, so the mobilities never see a thickness outside the local range. The ends are
 //! zero-flux faces, with mirror ghost cells (∂h/∂x = 0) for the reconstruction.
 
+use super::density::{side_terms, SideParams};
 use super::real::{Kernel, Real};
 use super::rheology::{Powers, YieldFunction};
 use serde::{Deserialize, Serialize};
@@ -61,6 +69,26 @@ pub struct FluxParams {
     pub dx: f64,
     pub limiter: Limiter,
     pub local_speed: LocalSpeed,
+    /// `r = Δρ_u / Δρ_l`; 1 takes the paper's closed form.
+    pub density_ratio: f64,
+}
+
+impl FluxParams {
+    /// Whether the density-ratio form is needed (`r ≠ 1`): the face then depends on the bed
+    /// slope too.
+    #[inline(always)]
+    pub fn two_densities(&self) -> bool {
+        self.density_ratio != 1.0
+    }
+
+    /// What one side's density-ratio fluxes need.
+    pub fn side_params(&self) -> SideParams {
+        SideParams {
+            yield_fn: self.yield_fn,
+            alpha: self.alpha,
+            density_ratio: self.density_ratio,
+        }
+    }
 }
 
 /// Spectral radius `max |λ|` of the real 2×2 matrix `[[a, b], [c, d]]`, exactly and with the
@@ -131,6 +159,8 @@ pub struct FaceStates<R> {
     pub lp: R,
     /// Free-surface slope `s` across the face.
     pub s: R,
+    /// Bed slope `s_l` across the face (used only when `r ≠ 1`).
+    pub sl: R,
 }
 
 impl<R: Real> FaceStates<R> {
@@ -147,6 +177,7 @@ impl<R: Real> FaceStates<R> {
             up: w[4] - half(lim(w[4] - w[2], w[6] - w[4])),
             lp: w[5] - half(lim(w[5] - w[3], w[7] - w[5])),
             s: ((w[4] + w[5]) - (w[2] + w[3])).scale(1.0 / p.dx),
+            sl: (w[5] - w[3]).scale(1.0 / p.dx),
         }
     }
 
@@ -172,6 +203,7 @@ impl<R: Real> FaceStates<R> {
             up: w[4] - slope(2, 0) * h2,
             lp: w[5] - slope(2, 1) * h2,
             s: ((w[4] + w[5]) - (w[2] + w[3])) * inv[1],
+            sl: (w[5] - w[3]) * inv[1],
         }
     }
 }
@@ -193,7 +225,11 @@ pub fn face_flux<R: Real>(p: &FluxParams, w: &[R; STENCIL]) -> (R, R) {
 /// side's terms — the mobilities, most of the work — on four-wide ones (`SideKernel`).
 #[inline]
 pub fn kt_flux<R: Real>(p: &FluxParams, st: &FaceStates<R>) -> (R, R) {
-    let [q_u, q_l] = R::apply(&KtKernel(p), [st.um, st.lm, st.up, st.lp, st.s]);
+    let [q_u, q_l] = if p.two_densities() {
+        R::apply(&KtKernel2(p), [st.um, st.lm, st.up, st.lp, st.s, st.sl])
+    } else {
+        R::apply(&KtKernel(p), [st.um, st.lm, st.up, st.lp, st.s])
+    };
     (q_u, q_l)
 }
 
@@ -204,7 +240,40 @@ impl Kernel<5, 2> for KtKernel<'_> {
     #[inline(always)]
     fn eval<R: Real>(&self, x: [R; 5]) -> [R; 2] {
         let [um, lm, up, lp, s] = x;
-        let (q_u, q_l) = kt_flux_of_states(self.0, &FaceStates { um, lm, up, lp, s });
+        let sl = R::cst(0.0); // unused at r = 1
+        let (q_u, q_l) = kt_flux_of_states(
+            self.0,
+            &FaceStates {
+                um,
+                lm,
+                up,
+                lp,
+                s,
+                sl,
+            },
+        );
+        [q_u, q_l]
+    }
+}
+
+/// [`kt_flux_of_states`] as a [`Kernel`] of `(w⁻_u, w⁻_l, w⁺_u, w⁺_l, s, s_l)`, for `r ≠ 1`.
+struct KtKernel2<'a>(&'a FluxParams);
+
+impl Kernel<6, 2> for KtKernel2<'_> {
+    #[inline(always)]
+    fn eval<R: Real>(&self, x: [R; 6]) -> [R; 2] {
+        let [um, lm, up, lp, s, sl] = x;
+        let (q_u, q_l) = kt_flux_of_states(
+            self.0,
+            &FaceStates {
+                um,
+                lm,
+                up,
+                lp,
+                s,
+                sl,
+            },
+        );
         [q_u, q_l]
     }
 }
@@ -213,11 +282,30 @@ impl Kernel<5, 2> for KtKernel<'_> {
 #[inline(always)]
 fn kt_flux_of_states<R: Real>(p: &FluxParams, st: &FaceStates<R>) -> (R, R) {
     let half = |x: R| x.scale(0.5);
-    let FaceStates { um, lm, up, lp, s } = *st;
-    let side = SideKernel(p);
-    let f = p.yield_fn.eval(s);
-    let [gu_m, gl_m, au_m, al_m] = R::apply(&side, [um, lm, s, f]);
-    let [gu_p, gl_p, au_p, al_p] = R::apply(&side, [up, lp, s, f]);
+    let FaceStates {
+        um,
+        lm,
+        up,
+        lp,
+        s,
+        sl,
+    } = *st;
+    let ([gu_m, gl_m, au_m, al_m], [gu_p, gl_p, au_p, al_p]) = if p.two_densities() {
+        let side = DensitySideKernel(p.side_params(), p.local_speed);
+        let r = p.density_ratio;
+        let (x, y) = (s.scale(r), sl.scale(1.0 - r));
+        (
+            R::apply(&side, [um, lm, x, y]),
+            R::apply(&side, [up, lp, x, y]),
+        )
+    } else {
+        let side = SideKernel(p);
+        let f = p.yield_fn.eval(s);
+        (
+            R::apply(&side, [um, lm, s, f]),
+            R::apply(&side, [up, lp, s, f]),
+        )
+    };
     let max = |a: R, b: R| if a.re() >= b.re() { a } else { b };
     let (a_u, a_l) = (max(au_m, au_p), max(al_m, al_p));
     let q_u = half(gu_m + gu_p) - half(a_u * (up - um));
@@ -254,6 +342,24 @@ impl Kernel<4, 4> for SideKernel<'_> {
     }
 }
 
+/// One side's terms when `r ≠ 1`, as [`SideKernel`]'s: `G_u, G_l` and the local speeds, from
+/// the state and the two driving gradients `(X, Y)` ([`side_terms`]).
+struct DensitySideKernel(SideParams, LocalSpeed);
+
+impl Kernel<4, 4> for DensitySideKernel {
+    #[inline(always)]
+    fn eval<R: Real>(&self, [u, l, x, y]: [R; 4]) -> [R; 4] {
+        let [g_u, g_l, j_uu, j_ll, j_ul, j_lu] = side_terms(&self.0, u, l, x, y);
+        match self.1 {
+            LocalSpeed::PerLayer => [g_u, g_l, j_uu.abs(), j_ll.abs()],
+            LocalSpeed::Spectral => {
+                let rho = spectral_radius(j_uu, j_ul, j_lu, j_ll);
+                [g_u, g_l, rho, rho]
+            }
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -266,6 +372,7 @@ mod tests {
             dx: 0.01,
             limiter: Limiter::Minmod,
             local_speed: LocalSpeed::PerLayer,
+            density_ratio: 1.0,
         }
     }
 
@@ -382,17 +489,48 @@ mod derivative_tests {
     #[test]
     fn face_flux_gradient_matches_finite_differences() {
         for local_speed in [LocalSpeed::PerLayer, LocalSpeed::Spectral] {
-            check_gradient(&FluxParams {
-                yield_fn: YieldFunction {
-                    mu_s: 0.25,
-                    delta: 1e-9,
-                },
-                alpha: 1.0,
-                dx: 1.0 / 6.0,
-                limiter: Limiter::Minmod,
-                local_speed,
-            });
+            for density_ratio in [1.0, 0.5, 2.0] {
+                check_gradient(&FluxParams {
+                    yield_fn: YieldFunction {
+                        mu_s: 0.25,
+                        delta: 1e-9,
+                    },
+                    alpha: 1.0,
+                    dx: 1.0 / 6.0,
+                    limiter: Limiter::Minmod,
+                    local_speed,
+                    density_ratio,
+                });
+            }
         }
+    }
+
+    #[test]
+    fn two_densities_at_one_agree_with_the_closed_form() {
+        // the r ≠ 1 path evaluated at r = 1 (forced through the kernel) is the paper's flux to
+        // round-off of (2.11)'s own cancellation, and a flat free surface still gives zero
+        // liquid flux although the bed slopes (Y = 0 at r = 1)
+        let w = [0.31, 1.21, 0.42, 1.25, 0.47, 1.22, 0.49, 1.12];
+        let p = FluxParams {
+            yield_fn: YieldFunction {
+                mu_s: 0.25,
+                delta: 1e-9,
+            },
+            alpha: 1.0,
+            dx: 1.0 / 6.0,
+            limiter: Limiter::Minmod,
+            local_speed: LocalSpeed::PerLayer,
+            density_ratio: 1.0,
+        };
+        let (qu, ql) = face_flux(&p, &w);
+        let st = FaceStates::uniform(&p, &w);
+        let side = DensitySideKernel(p.side_params(), p.local_speed);
+        let [gm_u, gm_l, am_u, am_l] = side.eval([st.um, st.lm, st.s, 0.0]);
+        let [gp_u, gp_l, ap_u, ap_l] = side.eval([st.up, st.lp, st.s, 0.0]);
+        let q2u = 0.5 * (gm_u + gp_u) - 0.5 * am_u.max(ap_u) * (st.up - st.um);
+        let q2l = 0.5 * (gm_l + gp_l) - 0.5 * am_l.max(ap_l) * (st.lp - st.lm);
+        assert!((q2u - qu).abs() <= 1e-12 * qu.abs(), "{q2u} {qu}");
+        assert!((q2l - ql).abs() <= 1e-9 * ql.abs(), "{q2l} {ql}");
     }
 
     fn check_gradient(p: &FluxParams) {

@@ -6,7 +6,7 @@ use toml::{Table, Value};
 
 /// The case files, embedded (name, text). A file without a `[fast]` table is full-only: it
 /// runs with `levee validate --full` and never in `cargo test` (its runs take minutes).
-pub const CASE_FILES: [(&str, &str); 11] = [
+pub const CASE_FILES: [(&str, &str); 17] = [
     (
         "huppert",
         include_str!("../../../validation/cases/huppert.toml"),
@@ -47,6 +47,30 @@ pub const CASE_FILES: [(&str, &str); 11] = [
     (
         "converged_alpha",
         include_str!("../../../validation/cases/converged_alpha.toml"),
+    ),
+    (
+        "density_flux",
+        include_str!("../../../validation/cases/density_flux.toml"),
+    ),
+    (
+        "density_one",
+        include_str!("../../../validation/cases/density_one.toml"),
+    ),
+    (
+        "density_conservation",
+        include_str!("../../../validation/cases/density_conservation.toml"),
+    ),
+    (
+        "huppert_density",
+        include_str!("../../../validation/cases/huppert_density.toml"),
+    ),
+    (
+        "grid_density_light",
+        include_str!("../../../validation/cases/grid_density_light.toml"),
+    ),
+    (
+        "grid_density_heavy",
+        include_str!("../../../validation/cases/grid_density_heavy.toml"),
     ),
 ];
 

@@ -11,9 +11,21 @@ pub fn run(case: &Case) -> Result<CaseResult, String> {
     let grids = case.f64s("grids")?;
     let times = case.f64s("times")?;
     let mut runs = vec![];
+    let mut res_tv = vec![];
+    // tables named after the case (`grid_runs` for `grid`)
+    let name = case.name.as_str();
     let mut table = Table::new(
-        "grid_runs",
-        &["dx", "cells", "t", "trapped_fraction", "steps", "wall_s"],
+        &format!("{name}_runs"),
+        &[
+            "dx",
+            "cells",
+            "t",
+            "trapped_fraction",
+            "tv_h_l",
+            "illposed_length",
+            "steps",
+            "wall_s",
+        ],
     );
     for &dx in &grids {
         let scene = scene_for(case, &[format!("domain.dx={dx}")])?;
@@ -25,11 +37,18 @@ pub fn run(case: &Case) -> Result<CaseResult, String> {
         for (k, &t) in s.times.iter().enumerate() {
             let d = setup.diagnostics(&scene, &s.states[k]);
             tf.push(d.trapped_fraction);
+            // total variation of the bed: grid-scale oscillations (an ill-posed run's) make
+            // it grow under refinement instead of converging
+            let (_, h_l) = crate::model::UniformModel::unpack(&s.states[k]);
+            let tv: f64 = h_l.windows(2).map(|w| (w[1] - w[0]).abs()).sum();
+            res_tv.push((t, dx, tv));
             table.row(vec![
                 Val::F(dx),
                 Val::I(setup.solved_grid().cells() as u64),
                 Val::F(t),
                 Val::F(d.trapped_fraction),
+                Val::F(tv),
+                Val::F(d.illposed_length),
                 Val::I(s.stats().steps),
                 Val::F(s.wall),
             ]);
@@ -37,8 +56,17 @@ pub fn run(case: &Case) -> Result<CaseResult, String> {
         runs.push((dx, v, s, tf));
     }
     let mut res = CaseResult::new(case);
+    for &(t, dx, tv) in &res_tv {
+        res.metric(&format!("tv_h_l_t{t}_dx{dx}"), tv);
+    }
+    for &t in &times {
+        let tvs: Vec<f64> = res_tv.iter().filter(|r| r.0 == t).map(|r| r.2).collect();
+        if let (Some(a), Some(b)) = (tvs.first(), tvs.last()) {
+            res.metric(&format!("tv_ratio_finest_coarsest_t{t}"), b / a);
+        }
+    }
     let mut diffs = Table::new(
-        "grid_convergence",
+        &format!("{name}_convergence"),
         &[
             "t",
             "dx_coarse",
@@ -48,7 +76,7 @@ pub fn run(case: &Case) -> Result<CaseResult, String> {
         ],
     );
     let mut rich = Table::new(
-        "grid_richardson",
+        &format!("{name}_richardson"),
         &[
             "t",
             "trapped_fraction_finest",
@@ -111,7 +139,8 @@ pub fn run(case: &Case) -> Result<CaseResult, String> {
          between successive grids: the fine state restricted to the coarse grid (pair averages), \
          (Σ|Δh_u| + Σ|Δh_l|) Δx_coarse / V; observed order p = log2(d_coarse/d_fine). Richardson: \
          f + (f − f_coarse)/(2^p − 1), p from the three finest trapped fractions when they converge \
-         monotonically, else the L1 order.",
+         monotonically, else the L1 order. tv_h_l: total variation Σ|h_l,j+1 − h_l,j| of the \
+         bed; illposed_length: the diagnostic (r > 1 only).",
         case.set.join(" "),
         grids
     ));

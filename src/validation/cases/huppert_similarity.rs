@@ -64,7 +64,9 @@ pub fn run(case: &Case) -> Result<CaseResult, String> {
         set.push(format!("domain.dx={dx}"));
         let scene = scene_with(&set)?;
         let mut setup = Setup::new(&scene).map_err(|e| e.to_string())?;
-        let alpha = scene.physics.alpha;
+        // the liquid's viscous term is r α h_u³ H_x: on a rigid bed r enters only through
+        // κ = r α (docs/theory/density-ratio.md §4.3)
+        let alpha = scene.physics.alpha * scene.physics.density_ratio;
         let film = scene.regularisation.film;
         geometry = scene.domain.geometry;
         profile_plot.xlabel = geometry.coordinate().into();

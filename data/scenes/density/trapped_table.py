@@ -1,0 +1,62 @@
+"""The table of the density-ratio study from the run files of trapped.sh.
+
+    python3 data/scenes/density/trapped_table.py OUT_DIR
+
+Per shape and r: the trapped fraction at t = 1e5 on each grid, steps, whether the run entered
+the ill-posed region (largest illposed_length over the outputs), and, where the run is well
+posed and the three grids converge monotonically, the Richardson estimate with the error bar
+|f_fine - estimate| (order from the three grids). Where it is ill posed, no error bar: the
+grid dependence is shown instead.
+"""
+import glob
+import math
+import os
+import re
+import sys
+
+import h5py
+
+out = sys.argv[1] if len(sys.argv) > 1 else "density-runs"
+rows = {}
+for f in sorted(glob.glob(os.path.join(out, "*.h5"))):
+    m = re.fullmatch(r"(triangle|quartic)-r([0-9.]+)-dx([0-9.]+)\.h5", os.path.basename(f))
+    if not m:
+        continue
+    shape, r, dx = m.group(1), float(m.group(2)), float(m.group(3))
+    with h5py.File(f, "r", locking=False) as h:
+        d = h["diagnostics"]
+        tf = float(d["trapped_fraction"][-1])
+        t = float(d["t"][-1])
+        ill = float(d["illposed_length"][()].max()) if "illposed_length" in d else float("nan")
+        steps = int(h["solver"].attrs.get("steps", -1)) if "solver" in h else -1
+        status = h.attrs.get("status", b"")
+        status = status.decode() if isinstance(status, bytes) else str(status)
+    if not status.startswith("complete"):
+        continue  # a run still going (or failed) is not in the table
+    rows.setdefault((shape, r), []).append((dx, tf, t, ill, steps, status))
+
+print("| shape | r | dx | trapped fraction | steps | max illposed_length | status |")
+print("| --- | --- | --- | --- | --- | --- | --- |")
+for (shape, r), runs in sorted(rows.items()):
+    for dx, tf, t, ill, steps, status in sorted(runs, reverse=True):
+        print(f"| {shape} | {r:g} | {dx:g} | {tf:.4f} | {steps} | {ill:.3g} | {status.split(':')[0]} (t = {t:g}) |")
+print()
+print("| shape | r | finest | Richardson estimate | error bar | order | grid dependence (coarse, middle, fine) |")
+print("| --- | --- | --- | --- | --- | --- | --- |")
+for (shape, r), runs in sorted(rows.items()):
+    runs = sorted(runs, reverse=True)
+    fs = [x[1] for x in runs]
+    ill = max(x[3] for x in runs)
+    spread = ", ".join(f"{v:.4f}" for v in fs)
+    if len(fs) == 3 and not ill > 0:
+        d1, d2 = fs[0] - fs[1], fs[1] - fs[2]
+        if d2 != 0 and d1 / d2 > 1:
+            p = math.log2(d1 / d2)
+            est = fs[2] - d2 / (2**p - 1)
+            print(f"| {shape} | {r:g} | {fs[2]:.4f} | {est:.4f} | {abs(fs[2] - est):.4f} | {p:.2f} | {spread} |")
+            continue
+        print(f"| {shape} | {r:g} | {fs[-1]:.4f} | not monotone | - | - | {spread} |")
+    elif ill > 0:
+        print(f"| {shape} | {r:g} | {fs[-1]:.4f} | ill posed: none | - | - | {spread} |")
+    else:
+        print(f"| {shape} | {r:g} | {fs[-1]:.4f} | {len(fs)} grid(s) only | - | - | {spread} |")
