@@ -63,7 +63,9 @@ pub fn run(case: &Case) -> Result<CaseResult, String> {
         let mut set = case.set.clone();
         set.push(format!("domain.dx={dx}"));
         let mut scene = scene_on(case.mesh, &set)?;
-        let alpha = scene.physics.alpha;
+        // the liquid's viscous term is r α h_u³ H_x: on a rigid bed r enters only through
+        // κ = r α (docs/theory/density-ratio.md §4.3)
+        let alpha = scene.physics.alpha * scene.physics.density_ratio;
         let film = scene.regularisation.film;
         geometry = scene.domain.geometry;
         profile_plot.xlabel = geometry.coordinate().into();
