@@ -13,7 +13,7 @@ impl Observer for Log {
     }
     fn step(&mut self, t: f64, h: f64, y: &[f64], s: &Statistics) -> ControlFlow<()> {
         self.0.push((t, h, s.newton_failures));
-        if s.steps % 500 == 0 {
+        if s.steps.is_multiple_of(500) {
             eprintln!(
                 "step {} t {t:.3e} h {h:.2e} Newton failures {}",
                 s.steps, s.newton_failures

@@ -3,13 +3,13 @@
 
 use clap::{Parser, Subcommand};
 use levee::commands::{
-    bench, converge, extreme, figures, inspect, plot, resume, run, scene, sweep, validate,
+    bench, converge, exit, extreme, figures, inspect, plot, resume, run, scene, sweep, validate,
 };
 use std::process::ExitCode;
 
 /// Viscous liquid spreading over a deformable granular bed (Hinton & Slim, JFM Rapids 2023).
 #[derive(Parser)]
-#[command(name = "levee", version, about)]
+#[command(name = "levee", version, about, after_help = exit::TABLE)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -50,7 +50,7 @@ enum Command {
     Inspect(inspect::Args),
 }
 
-/// Exit code 2: bad input. Exit code 1: the run or I/O failed.
+/// Exit codes: [`exit::TABLE`], the same for every command.
 fn main() -> ExitCode {
     match Cli::parse().command {
         Command::Bench(a) => bench::cli(a),

@@ -1,6 +1,7 @@
 //! SIGINT / SIGTERM during `levee run` (the real binary) leave the file flushed and
 //! closed with status `interrupted`, holding every output so far plus the latest full state
-//! (in `/final` and `/checkpoint`), and the CLI says why it stopped and how to go on.
+//! (in `/final` and `/checkpoint`), and the CLI says why it stopped and how to go on, and
+//! exits 130 / 143; so does a `levee resume` stopped the same way.
 
 use levee::output::{CheckpointRecord, RunFile};
 use std::path::{Path, PathBuf};
@@ -74,7 +75,12 @@ fn interrupt_with(signal: &str) {
     assert!(sent.success());
     let out = wait_with_timeout(child, Duration::from_secs(60));
     let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(1), "{signal}: {stderr}");
+    // 128 + the signal: interrupted, resumable (README, "Exit codes").
+    let code = match signal {
+        "INT" => 130,
+        _ => 143,
+    };
+    assert_eq!(out.status.code(), Some(code), "{signal}: {stderr}");
     assert!(!stderr.contains("panicked"), "{stderr}");
     assert!(stderr.contains("interrupted"), "{stderr}");
     assert!(stderr.contains("levee resume"), "{stderr}");
@@ -124,6 +130,28 @@ fn interrupt_with(signal: &str) {
     assert!(solver("stop_h").parse::<f64>().unwrap() > 0.0);
     assert!(solver("stop_order").parse::<u64>().unwrap() >= 1);
     assert!(solver("steps").parse::<u64>().unwrap() > 0);
+
+    // Its resume, stopped by the same signal once it has added outputs, exits the same way.
+    let rows = run.times.len();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_levee"))
+        .args(["resume", "--quiet"])
+        .arg(&path)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    wait_for_rows(&mut child, &path, rows + 3);
+    let sent = Command::new("kill")
+        .arg(format!("-{signal}"))
+        .arg(child.id().to_string())
+        .status()
+        .unwrap();
+    assert!(sent.success());
+    let out = wait_with_timeout(child, Duration::from_secs(60));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(code), "resume, {signal}: {stderr}");
+    let run = RunFile::open(&path).unwrap();
+    assert!(run.status.starts_with("interrupted"), "{}", run.status);
     let _ = std::fs::remove_file(&path);
 }
 

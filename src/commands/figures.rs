@@ -5,11 +5,12 @@
 //! `output.times`, plus the time series); a sweep scene (figs 7 and 8a) runs its members into
 //! `DIR/<name>/`, writes `DIR/<name>/summary.csv`, one PNG per member with a trajectory, and
 //! `DIR/<name>.png` (trapped fraction against μ_s). Runs already complete with the same scene
-//! are not recomputed, so an interrupted `levee figures` resumes.
+//! are not recomputed and stopped ones are resumed, so an interrupted `levee figures` goes on
+//! where it stopped.
 
 use crate::commands::plot::{plot_run, plot_sweep};
-use crate::commands::sweep::{is_done, run_sweep};
-use crate::run::{run_scene, RunOptions};
+use crate::commands::sweep::run_sweep;
+use crate::run::{continue_scene, Continued, RunOptions};
 use crate::scene::Scene;
 use std::path::{Path, PathBuf};
 
@@ -91,23 +92,20 @@ pub fn figure(
         return Ok(pngs);
     }
     let h5 = dir.join(format!("{}.h5", scene.name));
-    if !is_done(&h5, scene) {
-        let summary = run_scene(
-            scene,
-            &RunOptions {
-                output: Some(h5.clone()),
-                force: true,
-                progress: false,
-                interrupt: None,
-            },
-        )
-        .map_err(|e| e.to_string())?;
-        eprint!("{}", summary.report());
-        if !summary.status.is_completed() {
-            return Err(format!("{}: {}", scene.name, summary.status));
+    let opts = RunOptions {
+        output: Some(h5.clone()),
+        force: true,
+        progress: false,
+        interrupt: None,
+    };
+    match continue_scene(scene, &opts).map_err(|e| e.to_string())? {
+        Continued::AlreadyComplete(_) => eprintln!("{}: already complete", h5.display()),
+        Continued::Ran(summary) => {
+            eprint!("{}", summary.report());
+            if !summary.status.is_completed() {
+                return Err(format!("{}: {}", scene.name, summary.status));
+            }
         }
-    } else {
-        eprintln!("{}: already complete", h5.display());
     }
     plot_run(&h5, &snapshot_times(scene), &png)?;
     Ok(vec![png])

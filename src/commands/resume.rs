@@ -1,6 +1,6 @@
 //! `levee resume FILE [--t-end T]`: continue a run from its checkpoint, in the same file.
 
-use super::interrupt_flag;
+use super::exit::Stop;
 use super::run::report_run;
 use crate::run::RunOptions;
 use std::path::PathBuf;
@@ -21,11 +21,12 @@ pub struct Args {
 
 /// Resume the run; exit codes as `levee run`'s.
 pub fn cli(a: Args) -> ExitCode {
+    let stop = Stop::on_signals();
     let opts = RunOptions {
         output: None,
         force: false,
         progress: !a.quiet,
-        interrupt: Some(interrupt_flag()),
+        interrupt: Some(stop.flag.clone()),
     };
-    report_run("resume", crate::run::resume(&a.file, &opts, a.t_end))
+    report_run("resume", crate::run::resume(&a.file, &opts, a.t_end), &stop)
 }

@@ -1,9 +1,11 @@
-//! `levee run [SCENE] [--set …] [-o FILE]`: one run, written to its HDF5 file.
+//! `levee run [SCENE] [--set …] [-o FILE] [--force | --continue]`: one run, written to its
+//! HDF5 file.
 
-use super::interrupt_flag;
-use crate::output::OutputError;
-use crate::run::{run_scene, stop_paragraph, RunError, RunOptions, RunSummary};
+use super::exit::{self, Stop};
+use crate::run::RunSummary;
+use crate::run::{continue_scene, run_scene, stop_paragraph, Continued, RunError, RunOptions};
 use crate::scene::Scene;
+use levee_solvers::Status;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -17,57 +19,77 @@ pub struct Args {
     /// Output file (default: the scene's `output.file`, or `<name>.h5`).
     #[arg(short, long)]
     output: Option<PathBuf>,
-    /// Overwrite an existing output file.
+    /// Replace an existing output file (never one another process is writing).
     #[arg(long)]
     force: bool,
+    /// If the output file already holds this scene's run: nothing to do if it is complete,
+    /// resume it if it stopped (what a requeued cluster task needs). A file of another scene
+    /// is still refused without --force.
+    #[arg(long = "continue")]
+    continue_: bool,
     /// No progress bar.
     #[arg(short, long)]
     quiet: bool,
 }
 
-/// Run the scene; Ctrl-C stops it cleanly (see [`interrupt_flag`]).
+/// Run the scene; SIGINT / SIGTERM stop it cleanly ([`Stop`]).
 pub fn cli(a: Args) -> ExitCode {
     let scene = match Scene::load(a.scene.as_deref(), &a.set) {
         Ok(s) => s,
         Err(e) => {
             eprintln!("levee run: {e}");
-            return ExitCode::from(2);
+            return exit::refused();
         }
     };
+    let stop = Stop::on_signals();
     let opts = RunOptions {
         output: a.output,
         force: a.force,
         progress: !a.quiet,
-        interrupt: Some(interrupt_flag()),
+        interrupt: Some(stop.flag.clone()),
     };
-    report_run("run", run_scene(&scene, &opts))
+    if a.continue_ {
+        return match continue_scene(&scene, &opts) {
+            Ok(Continued::AlreadyComplete(path)) => {
+                eprintln!(
+                    "{}: complete (this scene's run, already; nothing to do)",
+                    path.display()
+                );
+                ExitCode::SUCCESS
+            }
+            Ok(Continued::Ran(summary)) => report_run("run", Ok(*summary), &stop),
+            Err(e) => report_run("run", Err(e), &stop),
+        };
+    }
+    report_run("run", run_scene(&scene, &opts), &stop)
 }
 
 /// Print a run's summary (and, if it stopped early, one paragraph saying why and what is
-/// saved); exit 0 if complete, 1 if it failed or was interrupted, 2 for bad input (a bad
-/// scene, or an output file that exists).
-pub(super) fn report_run(cmd: &str, result: Result<RunSummary, RunError>) -> ExitCode {
+/// saved), or the one line of a refusal or a failed write; exit with the code of
+/// [`exit`]: 0 complete, 1 failed, 2 refused, 130 / 143 interrupted.
+pub(super) fn report_run(cmd: &str, result: Result<RunSummary, RunError>, stop: &Stop) -> ExitCode {
     match result {
         Ok(summary) => {
             eprint!("{}", summary.report());
-            if summary.status.is_completed() {
-                ExitCode::SUCCESS
-            } else {
-                eprintln!("\n{}", stop_paragraph(&summary));
-                ExitCode::from(1)
+            match summary.status {
+                Status::Completed => ExitCode::SUCCESS,
+                Status::Interrupted(_) => {
+                    eprintln!("\n{}", stop_paragraph(&summary));
+                    stop.exit_code()
+                }
+                _ => {
+                    eprintln!("\n{}", stop_paragraph(&summary));
+                    exit::failed()
+                }
             }
-        }
-        Err(RunError::Input(e)) => {
-            eprintln!("levee {cmd}: {e}");
-            ExitCode::from(2)
-        }
-        Err(e @ RunError::Output(OutputError::Exists { .. })) => {
-            eprintln!("levee {cmd}: {e}");
-            ExitCode::from(2)
         }
         Err(e) => {
             eprintln!("levee {cmd}: {e}");
-            ExitCode::from(1)
+            if e.is_refusal() {
+                exit::refused()
+            } else {
+                exit::failed()
+            }
         }
     }
 }

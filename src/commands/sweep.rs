@@ -5,11 +5,21 @@
 //! * `levee sweep SCENE` runs the members in parallel (rayon; one thread per core unless
 //!   `--threads N`), one HDF5 file per member in the output directory, and writes the
 //!   summary table `summary.csv`. A member whose file is complete and was made from the same
-//!   member scene is not recomputed, so an interrupted sweep resumes where it stopped.
+//!   member scene is not recomputed, and one that stopped is resumed from its checkpoint, so
+//!   an interrupted sweep goes on where it stopped.
 //! * `levee sweep SCENE --plan DIR` writes, instead, one scene file per member, the list of
-//!   their `levee run` commands (`commands.txt`) and a Slurm job-array script (`sweep.slurm`,
-//!   one array task per member); after the cluster has run them, `levee sweep --collect DIR`
-//!   builds the same summary table from the members' HDF5 files.
+//!   their `levee run … --continue` commands (`commands.txt`) and a Slurm job-array script
+//!   (`sweep.slurm`, one array task per member); after the cluster has run them,
+//!   `levee sweep --collect DIR` builds the same summary table from the members' HDF5 files.
+//!
+//! Sweeps that share a directory (two terminals, a re-submitted array, a requeued task) take
+//! each member through its file's lock ([`OwnerLock`]): a member is run by whichever process
+//! holds its lock, and only if it is not complete from its scene. A sweep that finds a member
+//! held by another process goes on with the others, then waits for that one and takes its
+//! outcome (complete, or failed) as its own; it resumes the member itself only if the holder
+//! stopped without an outcome (interrupted, killed). Waiting rather than skipping is what
+//! lets every sweep on the directory end with the whole summary and the same exit code; the
+//! summary is written to a temporary file and renamed, so a reader never sees half of one.
 //!
 //! With several grid spacings (`dx = [...]`) every parameter point is run on each grid and the
 //! summary also gets `richardson.csv`: per point, the Richardson estimate of the trapped
@@ -22,8 +32,9 @@
 use crate::analysis::diagnostics::DIAGNOSTICS;
 use crate::analysis::stages;
 use crate::model::initial::{shape_volume, Mound};
-use crate::output::RunFile;
-use crate::run::{run_scene, RunOptions};
+use crate::output::lock::{self, Claim, WAIT_POLL};
+use crate::output::{OwnerLock, RunFile};
+use crate::run::{continue_owned, Continued, RunOptions};
 use crate::scene::{Scene, Shape};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -279,21 +290,36 @@ pub fn estimates_csv(points: &[PointEstimate]) -> String {
     out
 }
 
-/// Write `summary.csv` and, where some point has several grids, `richardson.csv` into `dir`.
+/// Write `summary.csv` and, where some point has several grids, `richardson.csv` into `dir`,
+/// each whole or not at all ([`write_atomically`]): sweeps sharing the directory write the
+/// same tables, in either order.
 fn write_summary(dir: &Path, rows: &[SummaryRow]) -> Result<PathBuf, String> {
     let summary = dir.join("summary.csv");
-    std::fs::write(&summary, summary_csv(rows))
-        .map_err(|e| format!("{}: {e}", summary.display()))?;
+    write_atomically(&summary, &summary_csv(rows))?;
     let points = point_estimates(rows);
     let path = dir.join(RICHARDSON_FILE);
     if points.is_empty() {
         // no stale table from an earlier sweep into the same directory
         let _ = std::fs::remove_file(&path);
     } else {
-        std::fs::write(&path, estimates_csv(&points))
-            .map_err(|e| format!("{}: {e}", path.display()))?;
+        write_atomically(&path, &estimates_csv(&points))?;
     }
     Ok(summary)
+}
+
+/// Write `text` to a temporary file beside `path`, then rename it over `path`: a reader (or
+/// a second sweep writing the same table) sees the old file or the new one, never a mix.
+fn write_atomically(path: &Path, text: &str) -> Result<(), String> {
+    let name = path
+        .file_name()
+        .map_or_else(Default::default, |n| n.to_string_lossy());
+    let tmp = path.with_file_name(format!(".{name}.{}.tmp", std::process::id()));
+    std::fs::write(&tmp, text)
+        .and_then(|()| std::fs::rename(&tmp, path))
+        .map_err(|e| {
+            let _ = std::fs::remove_file(&tmp);
+            format!("{}: {e}", path.display())
+        })
 }
 
 /// The Richardson table next to `summary.csv`.
@@ -330,15 +356,37 @@ pub struct SweepReport {
     pub rows: Vec<SummaryRow>,
     /// Members skipped because their file was already complete.
     pub skipped: usize,
+    /// Members another process held, whose outcome this sweep waited for and took.
+    pub waited: usize,
     /// Members that failed to run: `(member, message)`.
     pub failed: Vec<(String, String)>,
+    /// Whether an interrupt (Ctrl-C, SIGTERM) stopped members or kept them from starting.
+    pub interrupted: bool,
     pub summary: PathBuf,
 }
 
+/// How one member went in this sweep.
+enum MemberOutcome {
+    /// Complete from its scene before this sweep took it: not recomputed.
+    AlreadyDone,
+    /// Run or resumed here to completion.
+    Ran,
+    /// Another process held it; this sweep waited and took its outcome (`Err`: it failed).
+    Waited(Result<(), String>),
+    /// Not complete: it failed, was interrupted or not started (`interrupted` says whether
+    /// an interrupt stopped it).
+    Failed { why: String, interrupted: bool },
+}
+
 /// Run every member (in parallel on `threads` threads; 0 = one per core) into `dir`, skipping
-/// finished members, and write `dir/summary.csv`. Once `interrupt` is set (Ctrl-C, SIGTERM)
-/// the members in flight stop cleanly (their files say `interrupted` and hold everything
-/// computed so far), no further member starts, and the summary holds the rows there are.
+/// finished members and resuming stopped ones, and write `dir/summary.csv`.
+///
+/// Each member is taken through its lock: a member another process holds (a second sweep on
+/// the same directory) is left to it until this sweep has done every other member, then
+/// waited for (see the module's documentation). Once `interrupt` is set (Ctrl-C, SIGTERM) the
+/// members in flight stop cleanly (their files say `interrupted` and hold everything computed
+/// so far), no further member starts, no held member is waited for, and the summary holds
+/// the rows there are.
 pub fn run_sweep(
     base: &Scene,
     dir: &Path,
@@ -353,68 +401,172 @@ pub fn run_sweep(
         .num_threads(threads)
         .build()
         .map_err(|e| e.to_string())?;
-    let results: Vec<(String, PathBuf, Result<bool, String>)> = pool.install(|| {
+    let interrupted = || {
+        interrupt
+            .as_ref()
+            .is_some_and(|f| f.load(Ordering::Relaxed))
+    };
+    let path_of = |m: &Member| dir.join(format!("{}.h5", m.name));
+    // Every member nobody else holds; the held ones come back as `None`.
+    let first: Vec<Option<MemberOutcome>> = pool.install(|| {
         members
             .par_iter()
-            .map(|m| {
-                let path = dir.join(format!("{}.h5", m.name));
-                if is_done(&path, &m.scene) {
-                    return (m.name.clone(), path, Ok(false));
-                }
-                if interrupt
-                    .as_ref()
-                    .is_some_and(|f| f.load(Ordering::Relaxed))
-                {
-                    let why = "not started: the sweep was interrupted".to_string();
-                    return (m.name.clone(), path, Err(why));
-                }
-                let opts = RunOptions {
-                    output: Some(path.clone()),
-                    force: true,
-                    progress: false,
-                    interrupt: interrupt.clone(),
-                };
-                let r = match run_scene(&m.scene, &opts) {
-                    Ok(s) if s.status.is_completed() => {
-                        if !quiet {
-                            eprintln!(
-                                "{}: complete, trapped fraction {:.4} ({:.1} s)",
-                                m.name, s.last.trapped_fraction, s.stats.wall_seconds
-                            );
-                        }
-                        Ok(true)
-                    }
-                    Ok(s) => Err(format!("{}", s.status)),
-                    Err(e) => Err(e.to_string()),
-                };
-                (m.name.clone(), path, r)
+            .map(|m| match OwnerLock::try_claim(&path_of(m)) {
+                Ok(Claim::Owned(lock)) => Some(take_member(m, lock, quiet, &interrupt)),
+                Ok(Claim::Held(_)) => None,
+                Err(e) => Some(MemberOutcome::Failed {
+                    why: e.to_string(),
+                    interrupted: false,
+                }),
             })
             .collect()
     });
-    let mut rows = Vec::new();
-    let mut failed = Vec::new();
-    let mut skipped = 0;
-    for (name, path, r) in results {
-        match r {
-            Ok(ran) => {
-                skipped += usize::from(!ran);
-                rows.push(summary_row(&path)?);
+    // Then the held ones, waited for.
+    let outcomes: Vec<MemberOutcome> = pool.install(|| {
+        members
+            .par_iter()
+            .zip(first)
+            .map(|(m, first)| match first {
+                Some(done) => done,
+                None => wait_for_member(m, &path_of(m), quiet, &interrupt, &interrupted),
+            })
+            .collect()
+    });
+    let mut report = SweepReport {
+        rows: Vec::new(),
+        skipped: 0,
+        waited: 0,
+        failed: Vec::new(),
+        interrupted: false,
+        summary: PathBuf::new(),
+    };
+    for (m, outcome) in members.iter().zip(outcomes) {
+        let path = path_of(m);
+        match outcome {
+            MemberOutcome::AlreadyDone | MemberOutcome::Ran | MemberOutcome::Waited(Ok(())) => {
+                report.skipped += usize::from(matches!(outcome, MemberOutcome::AlreadyDone));
+                report.waited += usize::from(matches!(outcome, MemberOutcome::Waited(_)));
+                report.rows.push(summary_row(&path)?);
             }
-            Err(e) => {
+            MemberOutcome::Waited(Err(why)) => {
+                report.waited += 1;
                 if let Ok(row) = summary_row(&path) {
-                    rows.push(row);
+                    report.rows.push(row);
                 }
-                failed.push((name, e));
+                report.failed.push((m.name.clone(), why));
+            }
+            MemberOutcome::Failed { why, interrupted } => {
+                report.interrupted |= interrupted;
+                if let Ok(row) = summary_row(&path) {
+                    report.rows.push(row);
+                }
+                report.failed.push((m.name.clone(), why));
             }
         }
     }
-    let summary = write_summary(dir, &rows)?;
-    Ok(SweepReport {
-        rows,
-        skipped,
-        failed,
-        summary,
-    })
+    report.summary = write_summary(dir, &report.rows)?;
+    Ok(report)
+}
+
+/// Run (or resume) a member this sweep owns, unless it is already complete from its scene.
+fn take_member(
+    m: &Member,
+    lock: OwnerLock,
+    quiet: bool,
+    interrupt: &Option<Arc<AtomicBool>>,
+) -> MemberOutcome {
+    let path = lock.target().to_path_buf();
+    if is_done(&path, &m.scene) {
+        return MemberOutcome::AlreadyDone;
+    }
+    if interrupt
+        .as_ref()
+        .is_some_and(|f| f.load(Ordering::Relaxed))
+    {
+        return MemberOutcome::Failed {
+            why: "not started: the sweep was interrupted".to_string(),
+            interrupted: true,
+        };
+    }
+    let opts = RunOptions {
+        output: Some(path),
+        force: true,
+        progress: false,
+        interrupt: interrupt.clone(),
+    };
+    match continue_owned(&m.scene, &opts, lock) {
+        Ok(Continued::AlreadyComplete(_)) => MemberOutcome::AlreadyDone,
+        Ok(Continued::Ran(s)) if s.status.is_completed() => {
+            if !quiet {
+                eprintln!(
+                    "{}: complete, trapped fraction {:.4} ({:.1} s)",
+                    m.name, s.last.trapped_fraction, s.stats.wall_seconds
+                );
+            }
+            MemberOutcome::Ran
+        }
+        Ok(Continued::Ran(s)) => MemberOutcome::Failed {
+            why: s.status.to_string(),
+            interrupted: matches!(s.status, levee_solvers::Status::Interrupted(_)),
+        },
+        Err(e) => MemberOutcome::Failed {
+            why: e.to_string(),
+            interrupted: false,
+        },
+    }
+}
+
+/// Wait for a member another process holds, then take its outcome: complete or failed from
+/// its scene is that process's result and is not redone; a member it left without an outcome
+/// (interrupted, killed, not started) is taken over and run here.
+fn wait_for_member(
+    m: &Member,
+    path: &Path,
+    quiet: bool,
+    interrupt: &Option<Arc<AtomicBool>>,
+    interrupted: &dyn Fn() -> bool,
+) -> MemberOutcome {
+    let mut said = false;
+    let lock = loop {
+        match OwnerLock::try_claim(path) {
+            Ok(Claim::Owned(lock)) => break lock,
+            Ok(Claim::Held(holder)) => {
+                if !said && !quiet {
+                    eprintln!("{}: waiting for {holder}, which is running it", m.name);
+                    said = true;
+                }
+            }
+            Err(e) => {
+                return MemberOutcome::Failed {
+                    why: e.to_string(),
+                    interrupted: false,
+                }
+            }
+        }
+        if interrupted() {
+            let holder = lock::holder(path).map_or("another process".into(), |h| h.to_string());
+            return MemberOutcome::Failed {
+                why: format!("not taken: the sweep was interrupted while {holder} held it"),
+                interrupted: true,
+            };
+        }
+        std::thread::sleep(WAIT_POLL);
+    };
+    let outcome = RunFile::open(path)
+        .ok()
+        .filter(|run| Scene::from_toml_str(&run.scene_toml, &[]).is_ok_and(|s| s == m.scene));
+    match outcome {
+        Some(run) if run.status == "complete" => {
+            if !quiet {
+                eprintln!("{}: complete (run by another process)", m.name);
+            }
+            MemberOutcome::Waited(Ok(()))
+        }
+        Some(run) if run.status.starts_with("failed") => {
+            MemberOutcome::Waited(Err(format!("{} (run by another process)", run.status)))
+        }
+        _ => take_member(m, lock, quiet, interrupt),
+    }
 }
 
 /// Plan file names inside a plan directory.
@@ -440,7 +592,7 @@ pub fn plan(base: &Scene, dir: &Path, levee: &str) -> Result<Vec<PathBuf>, Strin
         std::fs::write(&scene_file, text).map_err(|e| format!("{}: {e}", scene_file.display()))?;
         let _ = writeln!(
             commands,
-            "{levee} run {name}.toml -o {name}.h5 --force -q",
+            "{levee} run {name}.toml -o {name}.h5 --continue --force -q",
             name = m.name
         );
         files.push(scene_file);
@@ -585,7 +737,8 @@ fn print_member_rows(rows: &[SummaryRow]) {
     }
 }
 
-/// `levee sweep`: run, plan or collect. Exit code 2 for bad input, 1 if a member failed.
+/// `levee sweep`: run, plan or collect. Exit code 2 for bad input, 1 if a member failed, 130 /
+/// 143 if SIGINT / SIGTERM stopped members (resumable: run the sweep again).
 pub fn cli(a: SweepArgs) -> std::process::ExitCode {
     use std::process::ExitCode;
     if let Some(dir) = &a.collect {
@@ -644,20 +797,16 @@ pub fn cli(a: SweepArgs) -> std::process::ExitCode {
     }
     let dir = a.out.clone().unwrap_or_else(|| PathBuf::from(&scene.name));
     // Ctrl-C / SIGTERM: the members in flight finish their step and write everything
-    match run_sweep(
-        &scene,
-        &dir,
-        a.threads,
-        false,
-        Some(super::interrupt_flag()),
-    ) {
+    let stop = super::exit::Stop::on_signals();
+    match run_sweep(&scene, &dir, a.threads, false, Some(stop.flag.clone())) {
         Ok(rep) => {
             print_rows(&rep.rows);
             eprintln!(
-                "wrote {} ({} members, {} already done, {} failed)",
+                "wrote {} ({} members, {} already done, {} run by another process, {} failed)",
                 rep.summary.display(),
                 rep.rows.len(),
                 rep.skipped,
+                rep.waited,
                 rep.failed.len()
             );
             for (m, e) in &rep.failed {
@@ -665,13 +814,15 @@ pub fn cli(a: SweepArgs) -> std::process::ExitCode {
             }
             if rep.failed.is_empty() {
                 ExitCode::SUCCESS
+            } else if rep.interrupted {
+                stop.exit_code()
             } else {
-                ExitCode::from(1)
+                super::exit::failed()
             }
         }
         Err(e) => {
             eprintln!("levee sweep: {e}");
-            ExitCode::from(1)
+            super::exit::failed()
         }
     }
 }

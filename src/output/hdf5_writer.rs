@@ -10,6 +10,7 @@ use hdf5::{Dataset, File, Group};
 
 use super::attrs::{set_scalar_attr, set_str_attr};
 use super::layout::{self, append_value, STATE};
+use super::lock::{self, Holder, OwnerLock};
 use super::trajectory::Trajectory;
 use super::{checkpoint_slots, DiagnosticSpec, H5Context, OutputError};
 use crate::model::grid::Geometry;
@@ -50,6 +51,10 @@ struct FinalState {
 /// Every call that changes the file flushes it, so a run killed at any point leaves a
 /// readable file holding every row appended so far. Dropping the writer closes the file
 /// without changing `status`; set it first (e.g. `complete`, `failed: <reason>`).
+///
+/// The writer owns the file through its [`OwnerLock`], taken before the file is created or
+/// opened and released after it is closed. A failed write, or a flush that finds the lock
+/// lost, is an [`OutputError::Write`]: the caller stops and records it.
 pub struct RunWriter {
     path: PathBuf,
     file: File,
@@ -62,6 +67,8 @@ pub struct RunWriter {
     trajectory: Option<Trajectory>,
     final_state: Option<FinalState>,
     solver: Group,
+    /// Last, so that it is released after every HDF5 handle above has closed the file.
+    lock: OwnerLock,
 }
 
 impl std::fmt::Debug for RunWriter {
@@ -99,42 +106,119 @@ fn check_diagnostic_names(path: &Path, diagnostics: &[DiagnosticSpec]) -> Result
     Ok(())
 }
 
-impl RunWriter {
-    /// Create a new run file with `status = "running"`, the grid and empty series.
-    ///
-    /// Refuses an existing file unless `spec.force`.
-    pub fn create(spec: &RunFileSpec) -> Result<RunWriter, OutputError> {
-        let path = spec.path;
-        let n = spec.x.len();
-        if n == 0 {
-            return Err(OutputError::invalid(path, "the grid has no cells"));
-        }
-        check_diagnostic_names(path, spec.diagnostics)?;
-
-        let exists = path.try_exists().map_err(|cause| OutputError::Io {
-            path: path.to_path_buf(),
-            what: "cannot check whether the output file exists".into(),
-            cause,
-        })?;
-        if exists && !spec.force {
-            return Err(OutputError::Exists {
+/// The checks of a new file that need no ownership, made before the lock is taken (so that a
+/// refusal creates not even a lock file) and again under it (`owned`): a grid, usable
+/// diagnostic names, not a directory, and no existing file unless `force`.
+fn check_new_file(spec: &RunFileSpec, owned: bool) -> Result<(), OutputError> {
+    let path = spec.path;
+    if spec.x.is_empty() {
+        return Err(OutputError::invalid(path, "the grid has no cells"));
+    }
+    check_diagnostic_names(path, spec.diagnostics)?;
+    let exists = path.try_exists().map_err(|cause| OutputError::CannotOpen {
+        path: path.to_path_buf(),
+        what: "cannot check whether the output file exists".into(),
+        reason: super::os_message(&cause),
+    })?;
+    if exists && path.is_dir() {
+        return Err(OutputError::invalid(
+            path,
+            "output path is a directory, not a file",
+        ));
+    }
+    if exists && !spec.force {
+        // Say so if a run is writing it: `--force` would not help.
+        let holder = if owned { None } else { lock::holder(path) };
+        return Err(match holder {
+            Some(holder) => OutputError::InUse {
                 path: path.to_path_buf(),
-            });
-        }
-        if exists && path.is_dir() {
-            return Err(OutputError::invalid(
-                path,
-                "output path is a directory, not a file",
-            ));
-        }
-        let file = if spec.force {
-            File::create(path)
-        } else {
-            // Fails if the file appeared since the check above.
-            File::create_excl(path)
-        }
-        .ctx(path, "cannot create output file")?;
+                holder,
+            },
+            None => OutputError::Exists {
+                path: path.to_path_buf(),
+            },
+        });
+    }
+    Ok(())
+}
 
+/// A new file's handles, before it has a writer.
+struct NewFile {
+    file: File,
+    diag_t: Dataset,
+    diagnostics: Vec<Dataset>,
+    trajectory: Option<Trajectory>,
+    solver: Group,
+}
+
+impl NewFile {
+    fn into_writer(self, path: &Path, x: &[f64], lock: OwnerLock) -> RunWriter {
+        RunWriter {
+            path: path.to_path_buf(),
+            file: self.file,
+            x: x.to_vec(),
+            n: x.len(),
+            rows: 0,
+            diag_t: self.diag_t,
+            diagnostics: self.diagnostics,
+            trajectory: self.trajectory,
+            final_state: None,
+            solver: self.solver,
+            lock,
+        }
+    }
+}
+
+impl RunWriter {
+    /// Create a new run file with `status = "running"`, the grid and empty series, owning it
+    /// from before it exists (see [`Self::create_owned`]).
+    ///
+    /// Refuses an existing file unless `spec.force`, and a file another process owns.
+    pub fn create(spec: &RunFileSpec) -> Result<RunWriter, OutputError> {
+        check_new_file(spec, false)?;
+        let lock = OwnerLock::claim(spec.path)?;
+        Self::create_owned(spec, lock)
+    }
+
+    /// [`Self::create`] with the ownership already taken (`lock` on `spec.path`).
+    ///
+    /// An existing file is replaced only with `spec.force`, and not while another program
+    /// has it open for writing; it is removed and a new file created, never truncated, so a
+    /// reader that has the old one open keeps it whole. A write that fails once the new file
+    /// exists removes it again (it holds nothing yet) and is an [`OutputError::Write`].
+    pub fn create_owned(spec: &RunFileSpec, mut lock: OwnerLock) -> Result<RunWriter, OutputError> {
+        let path = spec.path;
+        check_new_file(spec, true)?;
+        lock.ensure_reserve(lock::reserve_for(spec.x.len()))?;
+        if path.exists() {
+            if lock::open_for_writing_elsewhere(path) {
+                return Err(OutputError::InUse {
+                    path: path.to_path_buf(),
+                    holder: Holder::OtherProgram,
+                });
+            }
+            std::fs::remove_file(path).map_err(|cause| OutputError::CannotOpen {
+                path: path.to_path_buf(),
+                what: "cannot replace the existing file".into(),
+                reason: cause.to_string(),
+            })?;
+        }
+        let file = File::create_excl(path)
+            .ctx(path, "cannot create output file")
+            .map_err(OutputError::into_cannot_open)?;
+        lock.watch_target();
+        match Self::populate(spec, file) {
+            Ok(parts) => Ok(parts.into_writer(path, spec.x, lock)),
+            Err(e) => {
+                let _ = std::fs::remove_file(path);
+                Err(e.into_write_failure())
+            }
+        }
+    }
+
+    /// The root attributes, the grid and the empty series of a new file.
+    fn populate(spec: &RunFileSpec, file: File) -> Result<NewFile, OutputError> {
+        let path = spec.path;
         let root: &Group = &file;
         layout::write_global_attrs(root, spec.scene_toml, spec.title)
             .ctx(path, "cannot write the root attributes")?;
@@ -173,16 +257,11 @@ impl RunWriter {
             .ctx(path, "cannot create /solver")?;
 
         file.flush().ctx(path, "cannot flush output file")?;
-        Ok(RunWriter {
-            path: path.to_path_buf(),
+        Ok(NewFile {
             file,
-            x: spec.x.to_vec(),
-            n,
-            rows: 0,
             diag_t,
             diagnostics,
             trajectory,
-            final_state: None,
             solver,
         })
     }
@@ -202,10 +281,23 @@ impl RunWriter {
         Ok(())
     }
 
+    /// Flush the file, then check that this process still owns it.
     fn flush(&self) -> Result<(), OutputError> {
         self.file
             .flush()
             .ctx(&self.path, "cannot flush output file")
+            .map_err(OutputError::into_write_failure)?;
+        self.check_owner()
+    }
+
+    /// [`OutputError::Write`] if this process no longer owns the file ([`OwnerLock::check`]).
+    fn check_owner(&self) -> Result<(), OutputError> {
+        self.lock.check().map_err(|why| {
+            OutputError::Write(super::WriteFailure {
+                path: self.path.clone(),
+                kind: super::WriteFailureKind::Lost(why),
+            })
+        })
     }
 
     /// Append one output time: `t`, one value per diagnostic (in the order given at
@@ -255,15 +347,19 @@ impl RunWriter {
                     ),
                 ));
             }
-            traj.append(path, row, t, [h_u, h_l], mesh)?;
+            traj.append(path, row, t, [h_u, h_l], mesh)
+                .map_err(OutputError::into_write_failure)?;
         }
         for (ds, &value) in self.diagnostics.iter().zip(diagnostics) {
             append_value(ds, row, value)
-                .with_ctx(path, || format!("cannot append row {row} to {}", ds.name()))?;
+                .with_ctx(path, || format!("cannot append row {row} to {}", ds.name()))
+                .map_err(OutputError::into_write_failure)?;
         }
-        append_value(&self.diag_t, row, t).with_ctx(path, || {
-            format!("cannot append row {row} to /diagnostics/t")
-        })?;
+        append_value(&self.diag_t, row, t)
+            .with_ctx(path, || {
+                format!("cannot append row {row} to /diagnostics/t")
+            })
+            .map_err(OutputError::into_write_failure)?;
         self.rows += 1;
         self.flush()
     }
@@ -276,30 +372,42 @@ impl RunWriter {
         h_u: &[f64],
         h_l: &[f64],
     ) -> Result<(), OutputError> {
-        self.check_state("write_final_state", h_u, h_l)?;
+        self.check_state("write_final_state", h_u, h_l)
+            .map_err(OutputError::into_write_failure)?;
         let path = self.path.as_path();
         if self.final_state.is_none() {
             let group = self
                 .file
                 .create_group("final")
-                .ctx(path, "cannot create /final")?;
-            let x = layout::x_coordinate(&group, &self.x).ctx(path, "cannot create /final/x")?;
+                .ctx(path, "cannot create /final")
+                .map_err(OutputError::into_write_failure)?;
+            let x = layout::x_coordinate(&group, &self.x)
+                .ctx(path, "cannot create /final/x")
+                .map_err(OutputError::into_write_failure)?;
             let make = |(name, long_name): (&str, &str)| {
                 layout::new_profile(&group, name, &x, long_name)
                     .with_ctx(path, || format!("cannot create /final/{name}"))
             };
-            let state = [make(STATE[0])?, make(STATE[1])?];
+            let state = [
+                make(STATE[0]).map_err(OutputError::into_write_failure)?,
+                make(STATE[1]).map_err(OutputError::into_write_failure)?,
+            ];
             self.final_state = Some(FinalState { group, state });
         }
         if let Some(fin) = &self.final_state {
             for ((name, _), (ds, values)) in STATE.iter().zip(fin.state.iter().zip([h_u, h_l])) {
                 ds.write(values)
-                    .with_ctx(path, || format!("cannot write /final/{name}"))?;
-                set_scalar_attr(ds, "t", &t).with_ctx(path, || {
-                    format!("cannot write attribute t of /final/{name}")
-                })?;
+                    .with_ctx(path, || format!("cannot write /final/{name}"))
+                    .map_err(OutputError::into_write_failure)?;
+                set_scalar_attr(ds, "t", &t)
+                    .with_ctx(path, || {
+                        format!("cannot write attribute t of /final/{name}")
+                    })
+                    .map_err(OutputError::into_write_failure)?;
             }
-            set_scalar_attr(&fin.group, "t", &t).ctx(path, "cannot write attribute t of /final")?;
+            set_scalar_attr(&fin.group, "t", &t)
+                .ctx(path, "cannot write attribute t of /final")
+                .map_err(OutputError::into_write_failure)?;
         }
         self.flush()
     }
@@ -312,25 +420,31 @@ impl RunWriter {
 
     /// Set (or overwrite) a string attribute of `/solver`. Flushes the file.
     pub fn set_solver_attr_str(&mut self, key: &str, value: &str) -> Result<(), OutputError> {
-        set_str_attr(&self.solver, key, value).with_ctx(&self.path, || {
-            format!("cannot write attribute {key:?} of /solver")
-        })?;
+        set_str_attr(&self.solver, key, value)
+            .with_ctx(&self.path, || {
+                format!("cannot write attribute {key:?} of /solver")
+            })
+            .map_err(OutputError::into_write_failure)?;
         self.flush()
     }
 
     /// Set (or overwrite) a floating-point attribute of `/solver`. Flushes the file.
     pub fn set_solver_attr_f64(&mut self, key: &str, value: f64) -> Result<(), OutputError> {
-        set_scalar_attr(&self.solver, key, &value).with_ctx(&self.path, || {
-            format!("cannot write attribute {key:?} of /solver")
-        })?;
+        set_scalar_attr(&self.solver, key, &value)
+            .with_ctx(&self.path, || {
+                format!("cannot write attribute {key:?} of /solver")
+            })
+            .map_err(OutputError::into_write_failure)?;
         self.flush()
     }
 
     /// Set (or overwrite) an unsigned integer attribute of `/solver`. Flushes the file.
     pub fn set_solver_attr_u64(&mut self, key: &str, value: u64) -> Result<(), OutputError> {
-        set_scalar_attr(&self.solver, key, &value).with_ctx(&self.path, || {
-            format!("cannot write attribute {key:?} of /solver")
-        })?;
+        set_scalar_attr(&self.solver, key, &value)
+            .with_ctx(&self.path, || {
+                format!("cannot write attribute {key:?} of /solver")
+            })
+            .map_err(OutputError::into_write_failure)?;
         self.flush()
     }
 
@@ -338,9 +452,11 @@ impl RunWriter {
     /// Flushes the file.
     pub fn set_root_attr_str(&mut self, key: &str, value: &str) -> Result<(), OutputError> {
         let root: &Group = &self.file;
-        set_str_attr(root, key, value).with_ctx(&self.path, || {
-            format!("cannot write root attribute {key:?}")
-        })?;
+        set_str_attr(root, key, value)
+            .with_ctx(&self.path, || {
+                format!("cannot write root attribute {key:?}")
+            })
+            .map_err(OutputError::into_write_failure)?;
         self.flush()
     }
 
@@ -366,22 +482,101 @@ impl RunWriter {
             attrs,
         };
         checkpoint_slots::write(&self.file, &self.path, &self.x, slot)
+            .map_err(OutputError::into_write_failure)?;
+        self.check_owner()
     }
 
-    /// Reopen an existing run file read-write to append to it (`levee resume`): every series
-    /// continues after its last complete row (a row cut short by a crash is overwritten).
+    /// Reopen an existing run file read-write to append to it (`levee resume`), owning it (see
+    /// [`Self::open_append_owned`]).
     pub fn open_append(path: &Path) -> Result<RunWriter, OutputError> {
         if !path.is_file() {
             return Err(OutputError::NotFound {
                 path: path.to_path_buf(),
             });
         }
-        let file = File::open_rw(path).ctx(path, "cannot open the run file for appending")?;
+        let lock = OwnerLock::claim(path)?;
+        Self::open_append_owned(path, lock)
+    }
+
+    /// [`Self::open_append`] with the ownership already taken (`lock` on `path`): every series
+    /// continues after its last complete row (a row cut short by a crash is overwritten).
+    ///
+    /// Refuses (nothing changed) a file another program has open for writing, and one that is
+    /// not a run file.
+    pub fn open_append_owned(path: &Path, mut lock: OwnerLock) -> Result<RunWriter, OutputError> {
+        if !path.is_file() {
+            return Err(OutputError::NotFound {
+                path: path.to_path_buf(),
+            });
+        }
+        let file = match File::open_rw(path) {
+            // HDF5's own lock: a writer without a lock file of ours (an older levee, h5py).
+            Err(e)
+                if super::os_error_in(&e.to_string()).and_then(|o| o.raw_os_error())
+                    == Some(11) =>
+            {
+                return Err(OutputError::InUse {
+                    path: path.to_path_buf(),
+                    holder: Holder::OtherProgram,
+                })
+            }
+            r => r
+                .ctx(path, "cannot open the run file for appending")
+                .map_err(OutputError::into_cannot_open)?,
+        };
+        // The reserve before anything is written: the open has changed nothing yet.
+        let cells = file.dataset("grid/x").map_or(0, |x| x.size());
+        lock.ensure_reserve(lock::reserve_for(cells))?;
+        let parts = Self::open_parts(path, &file).map_err(OutputError::into_cannot_open)?;
+        lock.watch_target();
+        let (x, diag_t, diagnostics, trajectory, final_state, solver) = parts;
+        let n = x.len();
+        let mut rows = diagnostics
+            .iter()
+            .map(layout::len)
+            .fold(layout::len(&diag_t), usize::min);
+        if let Some(tr) = &trajectory {
+            rows = rows.min(tr.rows());
+        }
+        let writer = RunWriter {
+            path: path.to_path_buf(),
+            file,
+            x,
+            n,
+            rows,
+            diag_t,
+            diagnostics,
+            trajectory,
+            final_state,
+            solver,
+            lock,
+        };
+        layout::append_history(&writer.file)
+            .ctx(path, "cannot write attribute history")
+            .map_err(OutputError::into_write_failure)?;
+        Ok(writer)
+    }
+
+    /// The handles of an existing run file's datasets (reading only).
+    #[allow(clippy::type_complexity)]
+    fn open_parts(
+        path: &Path,
+        file: &File,
+    ) -> Result<
+        (
+            Vec<f64>,
+            Dataset,
+            Vec<Dataset>,
+            Option<Trajectory>,
+            Option<FinalState>,
+            Group,
+        ),
+        OutputError,
+    > {
         let x = file
             .dataset("grid/x")
             .ctx(path, "not a levee run file: cannot open /grid/x")?;
         let x = x.read_raw::<f64>().ctx(path, "cannot read /grid/x")?;
-        let n = x.len();
         let diag = file
             .group("diagnostics")
             .ctx(path, "not a levee run file: cannot open /diagnostics")?;
@@ -400,7 +595,7 @@ impl RunWriter {
                     .with_ctx(path, || format!("cannot open /diagnostics/{name}"))?,
             );
         }
-        let trajectory = Trajectory::open(&file, path)?;
+        let trajectory = Trajectory::open(file, path)?;
         let final_state = if file.link_exists("final") {
             let group = file.group("final").ctx(path, "cannot open /final")?;
             let open = |name: &str| {
@@ -419,26 +614,7 @@ impl RunWriter {
             file.create_group("solver")
         }
         .ctx(path, "cannot open /solver")?;
-        let mut rows = diagnostics
-            .iter()
-            .map(layout::len)
-            .fold(layout::len(&diag_t), usize::min);
-        if let Some(tr) = &trajectory {
-            rows = rows.min(tr.rows());
-        }
-        layout::append_history(&file).ctx(path, "cannot write attribute history")?;
-        Ok(RunWriter {
-            path: path.to_path_buf(),
-            file,
-            x,
-            n,
-            rows,
-            diag_t,
-            diagnostics,
-            trajectory,
-            final_state,
-            solver,
-        })
+        Ok((x, diag_t, diagnostics, trajectory, final_state, solver))
     }
 
     /// Time of the last complete row, if any.
@@ -462,5 +638,23 @@ impl RunWriter {
     /// The file being written.
     pub fn path(&self) -> &Path {
         &self.path
+    }
+
+    /// The owner that died holding the file, whose lock this writer took over.
+    pub fn previous_owner(&self) -> Option<&super::LockRecord> {
+        self.lock.previous()
+    }
+
+    /// Give back the space the lock file keeps, so that a run whose disk is full can still
+    /// record its failure ([`OwnerLock::release_reserve`]).
+    pub fn release_reserve(&mut self) {
+        self.lock.release_reserve();
+    }
+
+    /// Close the file and hand back its ownership, to finish what the run writes after the
+    /// file is closed (`/physical`) before another process may take it.
+    pub fn close(self) -> OwnerLock {
+        // The other fields, every HDF5 handle, are dropped as this returns.
+        self.lock
     }
 }

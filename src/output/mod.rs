@@ -31,6 +31,7 @@ mod dims;
 mod hdf5_writer;
 mod inspect;
 mod layout;
+pub mod lock;
 mod trajectory;
 #[cfg(test)]
 pub(crate) mod writer_tests;
@@ -39,6 +40,7 @@ use std::path::{Path, PathBuf};
 
 pub use hdf5_writer::{RunFileSpec, RunWriter};
 pub use inspect::{CheckpointRecord, RunFile};
+pub use lock::{Holder, LockRecord, OwnerLock};
 
 /// One scalar diagnostic recorded at every output time, stored as `/diagnostics/<name>`.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -77,6 +79,32 @@ pub enum OutputError {
     /// Bad arguments (wrong lengths, bad names) or a file that is not a levee run file.
     #[error("{}: {what}", .path.display())]
     Invalid { path: PathBuf, what: String },
+    /// Another process owns the file: nothing was changed.
+    #[error(
+        "{} is in use by {holder}; it was not changed (let that process finish, or write \
+         to another file)",
+        .path.display()
+    )]
+    InUse { path: PathBuf, holder: Holder },
+    /// The file system has no room for the lock file's reserve: nothing was changed.
+    #[error(
+        "disk full: the file system of {} has no room for levee's {} kB reserve; nothing was \
+         changed: free space and run the command again",
+        .path.display(),
+        lock::RESERVE_BYTES / 1024
+    )]
+    NoSpace { path: PathBuf },
+    /// The file could not be created or opened (a missing directory, no permission, not a run
+    /// file): nothing was changed.
+    #[error("{}: {what}: {reason}", .path.display())]
+    CannotOpen {
+        path: PathBuf,
+        what: String,
+        reason: String,
+    },
+    /// Writing an open run file failed, or its owner lost it.
+    #[error("{0}")]
+    Write(WriteFailure),
 }
 
 impl OutputError {
@@ -85,6 +113,133 @@ impl OutputError {
             path: path.to_path_buf(),
             what: what.into(),
         }
+    }
+
+    /// Whether the error refused the command before it changed anything (exit code 2): the
+    /// file exists, is in use, is missing, cannot be created or opened, or is not a run file;
+    /// or there is no room to start.
+    pub fn is_refusal(&self) -> bool {
+        matches!(
+            self,
+            OutputError::Exists { .. }
+                | OutputError::NotFound { .. }
+                | OutputError::Invalid { .. }
+                | OutputError::InUse { .. }
+                | OutputError::NoSpace { .. }
+                | OutputError::CannotOpen { .. }
+        )
+    }
+
+    /// An error of a write to the open run file at `path`, as a [`WriteFailure`]: what the
+    /// operating system said (disk full, an I/O error), without HDF5's call stack.
+    pub(crate) fn into_write_failure(self) -> OutputError {
+        let (path, what, os) = match self {
+            OutputError::Hdf5 { path, what, cause } => {
+                let os = os_error_in(&cause.to_string());
+                (path, what, os)
+            }
+            OutputError::Io { path, what, cause } => (path, what, Some(cause)),
+            other => return other,
+        };
+        let kind = match os {
+            Some(e) if lock::is_no_space(&e) => WriteFailureKind::DiskFull(os_message(&e)),
+            Some(e) => WriteFailureKind::Io(os_message(&e)),
+            None => WriteFailureKind::Io(what),
+        };
+        OutputError::Write(WriteFailure { path, kind })
+    }
+
+    /// [`OutputError::CannotOpen`] from an error opening or reading an existing file, with what
+    /// the operating system said where it said anything.
+    pub(crate) fn into_cannot_open(self) -> OutputError {
+        match self {
+            OutputError::Hdf5 { path, what, cause } => {
+                let text = cause.to_string();
+                let reason = os_error_in(&text).map_or(text, |e| os_message(&e));
+                OutputError::CannotOpen { path, what, reason }
+            }
+            OutputError::Io { path, what, cause } => OutputError::CannotOpen {
+                path,
+                what,
+                reason: os_message(&cause),
+            },
+            other => other,
+        }
+    }
+}
+
+/// The operating-system error an HDF5 error stack reports (`…, errno = 28, error message =
+/// 'No space left on device', …`), if it reports one: what a user can act on, where the rest
+/// of the stack (buffer addresses, byte counts) is HDF5's business.
+pub(crate) fn os_error_in(hdf5_text: &str) -> Option<std::io::Error> {
+    let at = hdf5_text.rfind("errno = ")? + "errno = ".len();
+    let digits: String = hdf5_text[at..]
+        .chars()
+        .take_while(|c| c.is_ascii_digit())
+        .collect();
+    digits
+        .parse()
+        .ok()
+        .filter(|&n| n > 0)
+        .map(std::io::Error::from_raw_os_error)
+}
+
+/// An I/O error's text without its `(os error N)` suffix.
+pub(crate) fn os_message(e: &std::io::Error) -> String {
+    let text = e.to_string();
+    match text.find(" (os error ") {
+        Some(i) => text[..i].to_string(),
+        None => text,
+    }
+}
+
+/// A write to an open run file that failed, or the loss of its ownership: the run cannot go on,
+/// but what it wrote before is in the file.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct WriteFailure {
+    /// The run file.
+    pub path: PathBuf,
+    pub kind: WriteFailureKind,
+}
+
+/// Why a write to a run file failed.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum WriteFailureKind {
+    /// No room on the file system (or over the quota, or the file size limit): the operating
+    /// system's words.
+    DiskFull(String),
+    /// Any other write error: the operating system's words, or which write failed.
+    Io(String),
+    /// The process no longer owns the file: why.
+    Lost(String),
+}
+
+impl WriteFailure {
+    /// What went wrong, in a few words (`disk full`, `write error (Input/output error)`).
+    pub fn what(&self) -> String {
+        match &self.kind {
+            WriteFailureKind::DiskFull(os) if os == "No space left on device" => {
+                "disk full".to_string()
+            }
+            WriteFailureKind::DiskFull(os) => format!("disk full ({os})"),
+            WriteFailureKind::Io(why) => format!("write error ({why})"),
+            WriteFailureKind::Lost(why) => format!("lost ownership ({why})"),
+        }
+    }
+
+    /// What to do before `levee resume`.
+    pub fn remedy(&self) -> &'static str {
+        match &self.kind {
+            WriteFailureKind::DiskFull(_) => "free space",
+            WriteFailureKind::Io(_) => "fix the cause",
+            WriteFailureKind::Lost(_) => "make sure no other process writes the file",
+        }
+    }
+}
+
+impl std::fmt::Display for WriteFailure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{} while writing {}", self.what(), self.path.display())
     }
 }
 

@@ -408,3 +408,58 @@ fn bad_arguments_are_errors() {
     let err = RunWriter::create(&spec(&missing_dir, false, false, &[])).unwrap_err();
     assert!(err.to_string().contains("run.h5"), "{err}");
 }
+
+/// What HDF5 reported on a full disk becomes the operating system's words and the kind a run
+/// acts on, without HDF5's stack (buffer addresses, byte counts).
+#[test]
+fn a_write_error_keeps_what_the_system_said_and_drops_the_hdf5_stack() {
+    let text = "H5Fflush(): unable to flush file's cached information: file write failed: time \
+                = Mon Dec 21 01:45:53 2026\n, filename = 'run.h5', file descriptor = 3, errno \
+                = 28, error message = 'No space left on device', buf = 0x55c117646d39, total \
+                write size = 5860, bytes this sub-write = 5860, bytes actually written = \
+                18446744073709551615, offset = 0";
+    let os = super::os_error_in(text).unwrap();
+    assert_eq!(os.raw_os_error(), Some(28));
+    let e = OutputError::Hdf5 {
+        path: PathBuf::from("run.h5"),
+        what: "cannot flush output file".into(),
+        cause: hdf5::Error::from(text),
+    }
+    .into_write_failure();
+    let OutputError::Write(f) = e else {
+        panic!("{e:?}");
+    };
+    assert_eq!(
+        f.kind,
+        super::WriteFailureKind::DiskFull("No space left on device".into())
+    );
+    assert_eq!(f.to_string(), "disk full while writing run.h5");
+    assert_eq!(f.remedy(), "free space");
+    // Another errno is a write error in its own words; no errno, the step that failed.
+    let eio = text.replace("errno = 28", "errno = 5");
+    let e = OutputError::Hdf5 {
+        path: PathBuf::from("run.h5"),
+        what: "cannot flush output file".into(),
+        cause: hdf5::Error::from(eio.as_str()),
+    }
+    .into_write_failure();
+    assert_eq!(
+        e.to_string(),
+        "write error (Input/output error) while writing run.h5"
+    );
+    let e = OutputError::Hdf5 {
+        path: PathBuf::from("run.h5"),
+        what: "cannot write /final/h_u".into(),
+        cause: hdf5::Error::from("H5Dwrite(): can't write data"),
+    }
+    .into_write_failure();
+    assert_eq!(
+        e.to_string(),
+        "write error (cannot write /final/h_u) while writing run.h5"
+    );
+    // Refusals stay refusals.
+    let e = OutputError::Exists {
+        path: PathBuf::from("run.h5"),
+    };
+    assert!(e.into_write_failure().is_refusal());
+}

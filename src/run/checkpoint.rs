@@ -106,8 +106,6 @@ pub struct Checkpointer {
     pub baseline: Statistics,
     /// Checkpoints written by this segment.
     pub written: u64,
-    /// The first failure to write a checkpoint (the run goes on; reported at the end).
-    pub error: Option<String>,
 }
 
 impl Checkpointer {
@@ -120,7 +118,6 @@ impl Checkpointer {
             last_time: Instant::now(),
             baseline,
             written: 0,
-            error: None,
         }
     }
 
@@ -140,17 +137,16 @@ impl Checkpointer {
         h: f64,
         y: &[f64],
         stats: &Statistics,
-    ) {
+    ) -> Result<(), OutputError> {
         let total = add_stats(&self.baseline, stats);
         let (h_u, h_l) = UniformModel::unpack(&setup.expand(y));
         let mut attrs = stats_attrs(&total);
         attrs.push(("rows", writer.rows() as f64));
-        if let Err(e) = writer.write_checkpoint(t, h, &h_u, &h_l, setup.own_state(y), &attrs) {
-            self.error.get_or_insert_with(|| e.to_string());
-        }
         self.last_steps = stats.steps;
         self.last_time = Instant::now();
+        writer.write_checkpoint(t, h, &h_u, &h_l, setup.own_state(y), &attrs)?;
         self.written += 1;
+        Ok(())
     }
 }
 

@@ -8,6 +8,6 @@ pub mod solve;
 
 pub use setup::{integrator, integrator_with_h0, Expand, RunError, Setup};
 pub use solve::{
-    resume, run_scene, run_scene_from, solve_in_memory, status_text, stop_paragraph, RunOptions,
-    RunSummary,
+    continue_owned, continue_scene, resume, run_scene, solve_in_memory, status_text,
+    stop_paragraph, Continued, RunOptions, RunSummary,
 };

@@ -19,9 +19,29 @@ pub enum RunError {
     /// The scene is unusable (exit code 2).
     #[error("{0}")]
     Input(String),
-    /// Writing the output failed.
+    /// The output file refused the run (exists, in use: exit code 2, see
+    /// [`OutputError::is_refusal`]) or failed otherwise.
     #[error(transparent)]
     Output(#[from] OutputError),
+    /// A write to the run's file failed while it ran (disk full, a write error, lost
+    /// ownership): the file records `failed: …` where it could still take it. `message` is one
+    /// line: what failed where, what is intact, and how to go on.
+    #[error("{message}")]
+    WriteFailed {
+        message: String,
+        failure: crate::output::WriteFailure,
+    },
+}
+
+impl RunError {
+    /// Whether the run was refused before anything was changed (exit code 2).
+    pub fn is_refusal(&self) -> bool {
+        match self {
+            RunError::Input(_) => true,
+            RunError::Output(e) => e.is_refusal(),
+            RunError::WriteFailed { .. } => false,
+        }
+    }
 }
 
 /// The pieces of a run built from a scene, before integration.

@@ -5,9 +5,12 @@ use super::checkpoint::{self, ResumePoint};
 use super::setup::{integrator_with_h0, Expand, RunError, Setup};
 use crate::analysis::diagnostics::{edge_warning, Diagnostics, DIAGNOSTICS};
 use crate::model::UniformModel;
-use crate::output::{DiagnosticSpec, OutputError, RunFileSpec, RunWriter};
+use crate::output::{
+    CheckpointRecord, DiagnosticSpec, H5Context, LockRecord, OutputError, OwnerLock, RunFile,
+    RunFileSpec, RunWriter, WriteFailure, WriteFailureKind,
+};
 use crate::scene::Scene;
-use levee_solvers::{Observer, Outcome, Problem, Statistics, Status};
+use levee_solvers::{Observer, Outcome, Problem, Statistics, Status, StopInfo};
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -44,6 +47,8 @@ pub struct RunSummary {
     pub stages: crate::analysis::stages::Stages,
     /// Derived physical quantities (dimensional mode).
     pub physical: Option<crate::scene::dimensional::Derived>,
+    /// The owner that died holding the file (a killed run), whose lock this run took over.
+    pub previous_owner: Option<LockRecord>,
 }
 
 impl RunSummary {
@@ -85,6 +90,9 @@ impl RunSummary {
         for w in &self.warnings {
             out += &format!("  warning: {w}\n");
         }
+        if let Some(p) = &self.previous_owner {
+            out += &format!("  took the file over from its owner that had died: {p}\n");
+        }
         out += &format!(
             "  {}: {} steps, {} rejected, {} Newton iterations ({} failures), {} LU, {} Jacobians, {} RHS; {:.2} s solver + {:.2} s output\n",
             self.method,
@@ -119,6 +127,9 @@ struct FileObserver<'a> {
     max_h_l: Vec<(f64, f64)>,
     /// Checkpoints of the full state.
     checkpoint: checkpoint::Checkpointer,
+    /// The first write that failed (disk full, lost ownership), and the time it was for: the
+    /// run stops there.
+    failure: Option<(f64, WriteFailure)>,
 }
 
 impl FileObserver<'_> {
@@ -146,19 +157,40 @@ impl FileObserver<'_> {
 
 impl Observer for FileObserver<'_> {
     fn output(&mut self, t: f64, y: &[f64]) -> Result<(), String> {
-        self.write(t, y).map_err(|e| e.to_string())
+        self.write(t, y).map_err(|e| {
+            let text = e.to_string();
+            if let OutputError::Write(f) = e {
+                self.failure.get_or_insert((t, f));
+            }
+            text
+        })
     }
 
     fn step(&mut self, t: f64, h: f64, y: &[f64], stats: &Statistics) -> ControlFlow<()> {
         if self.checkpoint.due(stats.steps) {
-            self.checkpoint
-                .write(self.writer, self.setup, t, h, y, stats);
+            // A checkpoint that cannot be written stops the run: HDF5 keeps what it could not
+            // flush, so every later write would fail too, and the last checkpoint and rows on
+            // disk are what a resume needs.
+            if let Err(e) = self
+                .checkpoint
+                .write(self.writer, self.setup, t, h, y, stats)
+            {
+                let f = match e {
+                    OutputError::Write(f) => f,
+                    other => WriteFailure {
+                        path: self.writer.path().to_path_buf(),
+                        kind: WriteFailureKind::Io(other.to_string()),
+                    },
+                };
+                self.failure.get_or_insert((t, f));
+                return ControlFlow::Break(());
+            }
         }
         if let Some(bar) = &self.bar {
             let (lo, hi) = self.log_span;
             let frac = ((t.max(1e-300).log10() - lo) / (hi - lo)).clamp(0.0, 1.0);
             bar.set_position((frac * 1000.0) as u64);
-            if stats.steps % 20 == 0 {
+            if stats.steps.is_multiple_of(20) {
                 bar.set_message(format!(
                     "t = {t:.3e}  dt = {h:.2e}  steps {}  LU {}",
                     stats.steps, stats.lu_factorisations
@@ -180,19 +212,96 @@ pub fn status_text(status: &Status) -> String {
 }
 
 /// Run a scene to its end time (or until it fails or is interrupted), writing its file.
+///
+/// The run owns its file from before it is created ([`RunWriter::create`]): while another
+/// process owns it, the run is refused and the file left as it is, `force` or not.
 pub fn run_scene(scene: &Scene, opts: &RunOptions) -> Result<RunSummary, RunError> {
-    run_scene_from(scene, opts, None)
+    let path = opts.output.clone().unwrap_or_else(|| scene.output_file());
+    run_in_file(scene, opts, &path, Start::New(None))
 }
 
-/// [`run_scene`], or with `resume` the continuation of an earlier run of the same scene from
-/// its checkpoint, appending to its file (see [`crate::run::checkpoint`]).
-pub fn run_scene_from(
+/// How a run starts on its file.
+enum Start<'a> {
+    /// A new file, owned through the lock if already taken ([`RunWriter::create_owned`]).
+    New(Option<OwnerLock>),
+    /// The continuation of the file's run from its checkpoint, appending to it.
+    Resume(OwnerLock, &'a ResumePoint),
+}
+
+/// What [`continue_scene`] found or did.
+#[derive(Debug)]
+pub enum Continued {
+    /// The file already holds this scene's complete run: nothing was done.
+    AlreadyComplete(PathBuf),
+    /// The scene was run, or its stopped run resumed.
+    Ran(Box<RunSummary>),
+}
+
+/// `levee run --continue`, and every sweep member: bring the output file to a complete run of
+/// `scene`, owning it throughout.
+///
+/// A file that holds this scene's complete run is left alone; one that holds a stopped run of
+/// this scene (interrupted, failed, or killed with its lock free) is resumed from its
+/// checkpoint, or rerun if it has none to resume from; where there is no file, the scene is
+/// run. A file of another scene (or not a run file) is replaced only with `opts.force`. So a
+/// requeued or re-submitted cluster task neither redoes finished work nor overwrites it.
+pub fn continue_scene(scene: &Scene, opts: &RunOptions) -> Result<Continued, RunError> {
+    let path = opts.output.clone().unwrap_or_else(|| scene.output_file());
+    // The checks that need no lock first, so that a refusal creates nothing.
+    Setup::new(scene)?;
+    if path.is_dir() {
+        return Err(RunError::Output(OutputError::invalid(
+            &path,
+            "output path is a directory, not a file",
+        )));
+    }
+    let lock = OwnerLock::claim(&path)?;
+    continue_owned(scene, opts, lock)
+}
+
+/// [`continue_scene`] with the ownership already taken (`lock` on the output file).
+pub fn continue_owned(
     scene: &Scene,
     opts: &RunOptions,
-    resume: Option<&ResumePoint>,
+    lock: OwnerLock,
+) -> Result<Continued, RunError> {
+    let path = lock.target().to_path_buf();
+    let same_scene = |run: &RunFile| {
+        Scene::from_toml_str(&run.scene_toml, &[]).is_ok_and(|stored| stored == *scene)
+    };
+    if let Ok(run) = RunFile::open(&path) {
+        if same_scene(&run) {
+            if run.status == "complete" {
+                return Ok(Continued::AlreadyComplete(path));
+            }
+            let opts = RunOptions {
+                output: Some(path.clone()),
+                force: true,
+                ..opts.clone()
+            };
+            let summary = match checkpoint::load(&path, None) {
+                Ok((stored, point)) => {
+                    run_in_file(&stored, &opts, &path, Start::Resume(lock, &point))?
+                }
+                // Nothing to resume from (killed before its first checkpoint, ...): this
+                // scene's partial run is replaced by a whole one.
+                Err(_) => run_in_file(scene, &opts, &path, Start::New(Some(lock)))?,
+            };
+            return Ok(Continued::Ran(Box::new(summary)));
+        }
+    }
+    run_in_file(scene, opts, &path, Start::New(Some(lock))).map(|s| Continued::Ran(Box::new(s)))
+}
+
+/// A new run of `scene` into `path`, or the continuation of the file's run from `point`.
+fn run_in_file(
+    scene: &Scene,
+    opts: &RunOptions,
+    path: &Path,
+    start: Start<'_>,
 ) -> Result<RunSummary, RunError> {
     let setup = Setup::new(scene)?;
-    let path = opts.output.clone().unwrap_or_else(|| scene.output_file());
+    let path = path.to_path_buf();
     let names: Vec<DiagnosticSpec> = DIAGNOSTICS
         .iter()
         .map(|(n, u, l)| DiagnosticSpec {
@@ -202,50 +311,86 @@ pub fn run_scene_from(
         })
         .collect();
     let scene_toml = scene.to_toml();
-    let mut writer = match resume {
-        None => RunWriter::create(&RunFileSpec {
-            path: &path,
-            force: opts.force,
-            scene_toml: &scene_toml,
-            title: &format!(
-                "levee run of scene {}: viscous liquid over a deformable granular bed",
-                scene.name
-            ),
-            x: &setup.grid.x,
-            geometry: setup.grid.geometry,
-            dx: setup.grid.dx,
-            trajectory: scene.output.trajectory,
-            mesh_nodes: setup.discretisation.node_count(),
-            diagnostics: &names,
-        })?,
-        Some(_) => RunWriter::open_append(&path)?,
+    let title = format!(
+        "levee run of scene {}: viscous liquid over a deformable granular bed",
+        scene.name
+    );
+    let spec = RunFileSpec {
+        path: &path,
+        force: opts.force,
+        scene_toml: &scene_toml,
+        title: &title,
+        x: &setup.grid.x,
+        geometry: setup.grid.geometry,
+        dx: setup.grid.dx,
+        trajectory: scene.output.trajectory,
+        mesh_nodes: setup.discretisation.node_count(),
+        diagnostics: &names,
     };
+    let (opened, resume) = match start {
+        Start::New(None) => (RunWriter::create(&spec), None),
+        Start::New(Some(lock)) => (RunWriter::create_owned(&spec, lock), None),
+        Start::Resume(lock, point) => (RunWriter::open_append_owned(&path, lock), Some(point)),
+    };
+    let mut writer = match opened {
+        Ok(w) => w,
+        // The file was created and removed again, or opened and not yet changed.
+        Err(OutputError::Write(f)) => {
+            let again = if resume.is_some() {
+                format!("run `levee resume {}`", path.display())
+            } else {
+                "run the command again".to_string()
+            };
+            return Err(RunError::WriteFailed {
+                message: format!(
+                    "{} while starting to write {}; nothing was computed: {} and {again}",
+                    f.what(),
+                    path.display(),
+                    f.remedy()
+                ),
+                failure: f,
+            });
+        }
+        Err(e) => return Err(e.into()),
+    };
+    let previous_owner = writer.previous_owner().cloned();
     let y0 = setup.y0();
     let initial = setup.diagnostics(scene, &setup.expand(&y0));
     let mut times = scene.output_times();
-    let (t0, start) = match resume {
-        None => (0.0, y0.clone()),
-        Some(r) => {
-            let after = r.last_row_t.unwrap_or(r.t).max(r.t);
-            times.retain(|&t| t > after);
-            let note = format!(
-                "resumed from the checkpoint at t = {:e} ({} steps so far) on {}",
-                r.t,
-                r.baseline.steps,
-                chrono::Utc::now().to_rfc3339_opts(chrono::SecondsFormat::Secs, true)
-            );
-            writer.set_status("running")?;
-            writer.set_root_attr_str("resumed", &note)?;
-            // The scene as resumed (a new t_end with `resume --t-end`).
-            writer.set_root_attr_str("scene", &scene_toml)?;
-            (r.t, checkpoint::restart_state(&setup, r)?)
-        }
+    let t0 = resume.map_or(0.0, |r| r.t);
+    let integ = integrator_with_h0(scene, setup.min_dx(), resume.and_then(|r| r.h));
+    // The writes before the first step; a failure among them stops the run at t0.
+    let started = (|| -> Result<Vec<f64>, OutputError> {
+        let start = match resume {
+            None => y0.clone(),
+            Some(r) => {
+                let after = r.last_row_t.unwrap_or(r.t).max(r.t);
+                times.retain(|&t| t > after);
+                let note = format!(
+                    "resumed from the checkpoint at t = {:e} ({} steps so far) on {}",
+                    r.t,
+                    r.baseline.steps,
+                    chrono::Utc::now().to_rfc3339_opts(chrono::SecondsFormat::Secs, true)
+                );
+                writer.set_status("running")?;
+                writer.set_root_attr_str("resumed", &note)?;
+                // The scene as resumed (a new t_end with `resume --t-end`).
+                writer.set_root_attr_str("scene", &scene_toml)?;
+                checkpoint::restart_state(&setup, r)
+                    .map_err(|e| OutputError::invalid(&path, e.to_string()))?
+            }
+        };
+        writer.set_solver_attr_str("method", integ.name())?;
+        writer.set_solver_attr_f64("rtol", scene.solver.rtol)?;
+        writer.set_solver_attr_f64("atol", scene.solver.atol)?;
+        Ok(start)
+    })();
+    let start = match started {
+        Ok(start) => start,
+        Err(OutputError::Write(f)) => return Err(fail_on_write(writer, f, t0, None)),
+        Err(e) => return Err(e.into()),
     };
     let baseline = resume.map(|r| r.baseline).unwrap_or_default();
-    let integ = integrator_with_h0(scene, setup.min_dx(), resume.and_then(|r| r.h));
-    writer.set_solver_attr_str("method", integ.name())?;
-    writer.set_solver_attr_f64("rtol", scene.solver.rtol)?;
-    writer.set_solver_attr_f64("atol", scene.solver.atol)?;
     let bar = opts.progress.then(|| {
         let bar = indicatif::ProgressBar::new(1000);
         bar.set_style(
@@ -272,9 +417,17 @@ pub fn run_scene_from(
         guard: None,
         max_h_l: resume.map(|r| r.max_h_l.clone()).unwrap_or_default(),
         checkpoint: checkpoint::Checkpointer::new(scene, baseline),
+        failure: None,
     };
     if resume.is_none() {
-        obs.write(0.0, &y0)?;
+        match obs.write(0.0, &y0) {
+            Ok(()) => {}
+            Err(OutputError::Write(f)) => {
+                drop(obs);
+                return Err(fail_on_write(writer, f, 0.0, None));
+            }
+            Err(e) => return Err(e.into()),
+        }
     }
     let outcome: Outcome = integ.integrate(
         &Problem {
@@ -289,55 +442,67 @@ pub fn run_scene_from(
     if let Some(bar) = &obs.bar {
         bar.finish_and_clear();
     }
+    if let Some((t, f)) = obs.failure.take() {
+        drop(obs);
+        return Err(fail_on_write(writer, f, t, outcome.status.info()));
+    }
     let last = obs.last;
-    let mut warnings: Vec<String> = [obs.edge.take(), obs.guard.take()]
+    let warnings: Vec<String> = [obs.edge.take(), obs.guard.take()]
         .into_iter()
         .flatten()
         .map(|(t, w)| format!("from t = {t:.4e}: {w}"))
         .collect();
-    if let Some(e) = obs.checkpoint.error.take() {
-        warnings.push(format!("writing a checkpoint failed: {e}"));
-    }
     let (ts, ms): (Vec<f64>, Vec<f64>) = obs.max_h_l.iter().copied().unzip();
     let stages = crate::analysis::stages::detect(&ts, &ms);
-    // the latest full state, whatever happened
-    let (h_u, h_l) = UniformModel::unpack(&setup.expand(&outcome.y));
-    writer.write_final_state(outcome.t, &h_u, &h_l)?;
-    // ... and a last checkpoint of it, with the step size and statistics reached
     let stats = checkpoint::add_stats(&baseline, &outcome.stats);
-    let stop_h = outcome.status.info().map_or(f64::NAN, |i| i.h);
-    let mut cp_attrs = checkpoint::stats_attrs(&stats);
-    cp_attrs.push(("rows", writer.rows() as f64));
-    writer.write_checkpoint(
-        outcome.t,
-        stop_h,
-        &h_u,
-        &h_l,
-        setup.own_state(&outcome.y),
-        &cp_attrs,
-    )?;
-    for (name, v) in stats.named_counts() {
-        writer.set_solver_attr_u64(name, v)?;
-    }
-    writer.set_solver_attr_f64("wall_seconds", stats.wall_seconds)?;
-    writer.set_solver_attr_f64("output_seconds", stats.output_seconds)?;
-    writer.set_solver_attr_f64("rhs_seconds", stats.rhs_seconds)?;
-    writer.set_solver_attr_f64("jacobian_seconds", stats.jacobian_seconds)?;
-    writer.set_solver_attr_f64("lu_seconds", stats.lu_seconds)?;
-    writer.set_solver_attr_f64("solve_seconds", stats.solve_seconds)?;
-    writer.set_solver_attr_str("status", outcome.status.tag())?;
-    if let Some(info) = outcome.status.info() {
-        writer.set_solver_attr_f64("stop_t", info.t)?;
-        writer.set_solver_attr_f64("stop_h", info.h)?;
-        writer.set_solver_attr_u64("stop_order", info.order as u64)?;
-    }
-    writer.set_status(&status_text(&outcome.status))?;
-    writer.set_root_attr_str("warnings", &warnings.join("\n"))?;
-    for (name, t) in stages.named() {
-        writer.set_solver_attr_f64(&format!("stage_{name}"), t)?;
+    let finished = (|| -> Result<(), OutputError> {
+        // the latest full state, whatever happened
+        let (h_u, h_l) = UniformModel::unpack(&setup.expand(&outcome.y));
+        writer.write_final_state(outcome.t, &h_u, &h_l)?;
+        // ... and a last checkpoint of it, with the step size and statistics reached
+        let stop_h = outcome.status.info().map_or(f64::NAN, |i| i.h);
+        let mut cp_attrs = checkpoint::stats_attrs(&stats);
+        cp_attrs.push(("rows", writer.rows() as f64));
+        writer.write_checkpoint(
+            outcome.t,
+            stop_h,
+            &h_u,
+            &h_l,
+            setup.own_state(&outcome.y),
+            &cp_attrs,
+        )?;
+        for (name, v) in stats.named_counts() {
+            writer.set_solver_attr_u64(name, v)?;
+        }
+        writer.set_solver_attr_f64("wall_seconds", stats.wall_seconds)?;
+        writer.set_solver_attr_f64("output_seconds", stats.output_seconds)?;
+        writer.set_solver_attr_f64("rhs_seconds", stats.rhs_seconds)?;
+        writer.set_solver_attr_f64("jacobian_seconds", stats.jacobian_seconds)?;
+        writer.set_solver_attr_f64("lu_seconds", stats.lu_seconds)?;
+        writer.set_solver_attr_f64("solve_seconds", stats.solve_seconds)?;
+        writer.set_solver_attr_str("status", outcome.status.tag())?;
+        if let Some(info) = outcome.status.info() {
+            writer.set_solver_attr_f64("stop_t", info.t)?;
+            writer.set_solver_attr_f64("stop_h", info.h)?;
+            writer.set_solver_attr_u64("stop_order", info.order as u64)?;
+        }
+        writer.set_status(&status_text(&outcome.status))?;
+        writer.set_root_attr_str("warnings", &warnings.join("\n"))?;
+        for (name, t) in stages.named() {
+            writer.set_solver_attr_f64(&format!("stage_{name}"), t)?;
+        }
+        Ok(())
+    })();
+    match finished {
+        Ok(()) => {}
+        Err(OutputError::Write(f)) => {
+            return Err(fail_on_write(writer, f, outcome.t, outcome.status.info()))
+        }
+        Err(e) => return Err(e.into()),
     }
     let rows = writer.rows();
-    drop(writer);
+    // Closed, and still owned until `/physical` is written too.
+    let _lock = writer.close();
     let physical = scene.physical.as_ref().map(|p| {
         let mut d = p.derive();
         d.deposit_height
@@ -345,12 +510,9 @@ pub fn run_scene_from(
         d
     });
     if let Some(d) = &physical {
-        d.write(&path).map_err(|e| {
-            RunError::Output(OutputError::invalid(
-                &path,
-                format!("cannot write /physical: {e}"),
-            ))
-        })?;
+        d.write(&path)
+            .ctx(&path, "cannot write /physical")
+            .map_err(OutputError::into_write_failure)?;
     }
     Ok(RunSummary {
         path: path.clone(),
@@ -365,7 +527,83 @@ pub fn run_scene_from(
         warnings,
         stages,
         physical,
+        previous_owner,
     })
+}
+
+/// End a run whose write failed at time `t`: record `failed: …` in the file where it can still
+/// take it (the lock file's reserve freed for that), close it, and say in one line what is
+/// intact, read back from the file as it now is on disk, and how to go on.
+fn fail_on_write(
+    mut writer: RunWriter,
+    failure: WriteFailure,
+    t: f64,
+    stop: Option<StopInfo>,
+) -> RunError {
+    let path = writer.path().to_path_buf();
+    let resume = format!("levee resume {}", path.display());
+    writer.release_reserve();
+    let status = Status::OutputFailed {
+        info: stop.unwrap_or(StopInfo {
+            t,
+            ..StopInfo::default()
+        }),
+        // `Status`'s text adds where the run stopped.
+        reason: format!(
+            "{}; {} and run `{resume}`",
+            failure.what(),
+            failure.remedy()
+        ),
+    };
+    // Best effort: a disk that is still full may refuse these too.
+    let _ = writer.set_solver_attr_str("status", status.tag());
+    let _ = writer.set_status(&status_text(&status));
+    let lock = writer.close();
+    let intact = RunFile::open(&path).map(|run| {
+        let outputs = match run.times.len() {
+            1 => "1 output".to_string(),
+            n => format!("{n} outputs"),
+        };
+        match CheckpointRecord::read(&path).ok().flatten() {
+            Some(cp) => format!(
+                "{outputs} and the checkpoint at t = {} are intact",
+                short_time(cp.t)
+            ),
+            None => format!("{outputs} are intact; no checkpoint yet"),
+        }
+    });
+    drop(lock);
+    let (intact, next) = match intact {
+        Ok(intact) => (intact, format!("run `{resume}`")),
+        // HDF5 could not finish the file (a flush cut short), and cannot open it now.
+        Err(_) => (
+            "the file could not be completed and can no longer be read".to_string(),
+            "run the scene again".to_string(),
+        ),
+    };
+    RunError::WriteFailed {
+        message: format!(
+            "{} while writing {} at t = {} ({intact}); {} and {next}",
+            failure.what(),
+            path.display(),
+            short_time(t),
+            failure.remedy()
+        ),
+        failure,
+    }
+}
+
+/// A time for a one-line message: three significant digits (`2.52`, `631`, `0.0123`).
+fn short_time(t: f64) -> String {
+    if t == 0.0 || !t.is_finite() {
+        return format!("{t}");
+    }
+    let magnitude = t.abs().log10().floor();
+    if !(-3.0..6.0).contains(&magnitude) {
+        return format!("{t:.2e}");
+    }
+    let decimals = (2.0 - magnitude).max(0.0) as usize;
+    format!("{t:.decimals$}")
 }
 
 /// Run a scene in memory (no file), returning the outcome and the states at the output times
@@ -387,14 +625,24 @@ pub fn solve_in_memory(
 /// `levee resume FILE [--t-end T]`: continue an interrupted, killed or failed run to its end
 /// time, or any run (a complete one too) to the later end time `t_end`, appending to the same
 /// file; the file's `scene` attribute then records the new end time.
+///
+/// Takes the file's ownership before it reads anything, so a second resume (or a run) is
+/// refused while one goes on, and a killed owner's lock is taken over.
 pub fn resume(path: &Path, opts: &RunOptions, t_end: Option<f64>) -> Result<RunSummary, RunError> {
+    if !path.is_file() {
+        return Err(OutputError::NotFound {
+            path: path.to_path_buf(),
+        }
+        .into());
+    }
+    let lock = OwnerLock::claim(path)?;
     let (scene, point) = checkpoint::load(path, t_end)?;
     let opts = RunOptions {
         output: Some(path.to_path_buf()),
         force: false,
         ..opts.clone()
     };
-    run_scene_from(&scene, &opts, Some(&point))
+    run_in_file(&scene, &opts, path, Start::Resume(lock, &point))
 }
 
 /// One readable paragraph for a run that stopped before its end time: why, where, what it

@@ -73,7 +73,7 @@ impl Observer for TimedRecorder {
             self.diverged_at = Some(t);
             return ControlFlow::Break(());
         }
-        if s.steps % 64 == 0 && self.start.elapsed().as_secs_f64() > self.limit {
+        if s.steps.is_multiple_of(64) && self.start.elapsed().as_secs_f64() > self.limit {
             self.timed_out = true;
             return ControlFlow::Break(());
         }

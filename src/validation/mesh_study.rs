@@ -67,7 +67,7 @@ impl Reference {
     /// the piecewise-constant reference over it (a conservative remap).
     fn state_on(&self, i: usize, nodes: &[f64]) -> Vec<f64> {
         let cells = nodes.len() - 1;
-        if self.cells % cells == 0 {
+        if self.cells.is_multiple_of(cells) {
             return restrict(&self.states[i], self.cells / cells);
         }
         let (u, l) = UniformModel::unpack(&self.states[i]);

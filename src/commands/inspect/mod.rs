@@ -2,8 +2,9 @@
 
 mod report;
 
+use crate::output::lock;
 use crate::output::RunFile;
-use report::inspect_report;
+use report::{inspect_report_owned, Ownership};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -18,7 +19,8 @@ pub fn cli(a: Args) -> ExitCode {
     match RunFile::open(&a.file) {
         Ok(run) => {
             println!("{}", a.file.display());
-            print!("{}", inspect_report(&run));
+            let owner = lock::holder(&a.file).map_or(Ownership::Free, Ownership::Held);
+            print!("{}", inspect_report_owned(&run, &owner));
             ExitCode::SUCCESS
         }
         Err(e) => {

@@ -2,7 +2,7 @@
 
 use std::fmt::Write as _;
 
-use crate::output::RunFile;
+use crate::output::{Holder, RunFile};
 
 /// Rows of the diagnostics table shown in full up to this many.
 const MAX_FULL_ROWS: usize = 25;
@@ -26,19 +26,32 @@ fn range(values: &[f64]) -> Option<(f64, f64)> {
     )
 }
 
-/// A human-readable account of a run file.
-pub fn inspect_report(run: &RunFile) -> String {
+/// Whether a process owns the run file now ([`crate::output::lock::holder`]).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Ownership {
+    /// Nobody holds its lock.
+    Free,
+    /// This process holds it.
+    Held(Holder),
+}
+
+/// A human-readable account of a run file, with who writes it now: a file whose status is
+/// still `running` is being written, or was left by a run that was killed, and the lock tells
+/// which.
+pub fn inspect_report_owned(run: &RunFile, owner: &Ownership) -> String {
     let mut out = String::new();
     // Writing into a String cannot fail.
-    let _ = write_report(&mut out, run);
+    let _ = write_report(&mut out, run, owner);
     out
 }
 
-fn write_report(out: &mut String, run: &RunFile) -> std::fmt::Result {
-    let status_note = if run.status == "running" {
-        " (the run is still going, or was killed before it could record an outcome)"
-    } else {
-        ""
+fn write_report(out: &mut String, run: &RunFile, owner: &Ownership) -> std::fmt::Result {
+    let status_note = match (run.status == "running", owner) {
+        (_, Ownership::Held(h)) => format!(" (being written by {h})"),
+        (true, Ownership::Free) => " (no process is writing it: the run was killed before it \
+                                    could record an outcome; `levee resume` continues it)"
+            .to_string(),
+        (false, _) => String::new(),
     };
     writeln!(out, "status:        {}{status_note}", run.status)?;
     writeln!(out, "levee version: {}", run.levee_version)?;
@@ -190,7 +203,7 @@ mod tests {
         w.set_solver_attr_f64("wall_time_s", 0.5).unwrap();
         w.set_status("complete").unwrap();
         drop(w);
-        let report = inspect_report(&RunFile::open(&tmp.0).unwrap());
+        let report = inspect_report_owned(&RunFile::open(&tmp.0).unwrap(), &Ownership::Free);
         for needle in [
             "status:        complete\n",
             "N = 4 cells, dx = 0.5",
@@ -220,9 +233,11 @@ mod tests {
         write_rows(&mut w, 0..30);
         drop(w);
         let run = RunFile::open(&tmp.0).unwrap();
-        let report = inspect_report(&run);
+        let report = inspect_report_owned(&run, &Ownership::Free);
         assert!(report.contains("10 rows skipped"), "{report}");
-        assert!(report.contains("still going, or was killed"), "{report}");
+        assert!(report.contains("no process is writing it"), "{report}");
+        let held = inspect_report_owned(&run, &Ownership::Held(Holder::Unrecorded));
+        assert!(held.contains("(being written by another process"), "{held}");
         assert!(
             report.contains("solver: no statistics recorded"),
             "{report}"
@@ -260,7 +275,7 @@ mod tests {
         let _files = shared_files();
         let tmp = TempPath::new("report-empty");
         RunWriter::create(&spec(&tmp.0, false, false, &[])).unwrap();
-        let report = inspect_report(&RunFile::open(&tmp.0).unwrap());
+        let report = inspect_report_owned(&RunFile::open(&tmp.0).unwrap(), &Ownership::Free);
         assert!(report.contains("output times:  0"), "{report}");
         assert!(report.contains("no output times recorded"), "{report}");
     }
