@@ -5,7 +5,8 @@
 #
 # on a private single-node Slurm brought up on this machine, then checks that every member is
 # `complete` and that the collected summary.csv equals the one `levee sweep SCENE -o OUT` writes
-# when it runs the same scene here. Exits non-zero, saying why, if either check fails.
+# when it runs the same scene here, then submits the array again and checks that no member file
+# changed. Exits non-zero, saying why, if a check fails.
 #
 # Usage (as root, from anywhere):
 #   [LEVEE=path/to/levee] .ci/slurm-sweep.sh [--break-member]
@@ -253,5 +254,20 @@ $(head -n 40 "$work/summary.diff")")
 fi
 
 fail_if_any
+step "$members members complete on Slurm, summary.csv equal to the local sweep's"
+
+# The same array submitted again (a re-submission, or every task requeued): each task finds its
+# member complete from its scene and changes nothing.
+(cd "$plan" && md5sum ./*.h5) >"$work/before.md5"
+resubmit_rc=0
+(cd "$plan" && timeout "${SLURM_SWEEP_TIMEOUT:-600}" sbatch --wait --parsable sweep.slurm) \
+  >"$work/jobid2" || resubmit_rc=$?
+step "the array submitted again (job $(cat "$work/jobid2"), sbatch exit $resubmit_rc)"
+[ "$resubmit_rc" = 0 ] || fail+=("the re-submitted array exited $resubmit_rc")
+(cd "$plan" && md5sum --quiet -c "$work/before.md5") >"$work/after.md5" 2>&1 \
+  || fail+=("the re-submitted array changed member files: $(tr '\n' ' ' <"$work/after.md5")")
+done_logs=$(grep -l 'nothing to do' "$plan"/slurm-"$(cat "$work/jobid2")"_*.out 2>/dev/null | wc -l)
+[ "$done_logs" = "$members" ] || fail+=("$done_logs of $members re-submitted tasks said 'nothing to do'")
+fail_if_any
 ok=1
-step "OK: $members members complete on Slurm, summary.csv equal to the local sweep's"
+step "OK: $members members complete on Slurm, summary.csv equal to the local sweep's, a re-submitted array changed nothing"
