@@ -1,6 +1,6 @@
 //! `levee resume FILE [--t-end T]`: continue a run from its checkpoint, in the same file.
 
-use super::interrupt_flag;
+use super::exit::Stop;
 use super::run::report_run;
 use crate::run::{error_estimate, RunOptions};
 use levee_solvers::Status;
@@ -23,11 +23,12 @@ pub struct Args {
 /// Resume the run; exit codes as `levee run`'s. A complete run whose error estimate
 /// (`output.error_estimate`) was interrupted gets only the estimate.
 pub fn cli(a: Args) -> ExitCode {
+    let stop = Stop::on_signals();
     let opts = RunOptions {
         output: None,
         force: false,
         progress: !a.quiet,
-        interrupt: Some(interrupt_flag()),
+        interrupt: Some(stop.flag.clone()),
     };
     if a.t_end.is_none() {
         match error_estimate::pending(&a.file) {
@@ -39,7 +40,7 @@ pub fn cli(a: Args) -> ExitCode {
             }
         }
     }
-    report_run("resume", crate::run::resume(&a.file, &opts, a.t_end))
+    report_run("resume", crate::run::resume(&a.file, &opts, a.t_end), &stop)
 }
 
 /// The coarse runs and the group of a complete run file (see [`error_estimate`]).

@@ -2,8 +2,9 @@
 
 mod report;
 
+use crate::output::lock;
 use crate::output::{read_extrapolated, RunFile};
-use report::{extrapolated_report, inspect_report};
+use report::{extrapolated_report, inspect_report_owned, Ownership};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -18,7 +19,8 @@ pub fn cli(a: Args) -> ExitCode {
     match RunFile::open(&a.file) {
         Ok(run) => {
             println!("{}", a.file.display());
-            print!("{}", inspect_report(&run));
+            let owner = lock::holder(&a.file).map_or(Ownership::Free, Ownership::Held);
+            print!("{}", inspect_report_owned(&run, &owner));
             match read_extrapolated(&a.file) {
                 Ok((status, group)) => {
                     print!("{}", extrapolated_report(status.as_deref(), group.as_ref()))
