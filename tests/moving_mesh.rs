@@ -98,6 +98,7 @@ fn errors(n: usize) -> (f64, u64, f64, u64) {
         match_ratio: d.mesh_match,
         relax_time: d.mesh_relax,
         guard: 0.05 * X,
+        relax_stretch: d.mesh_relax_stretch as u32,
     };
     let mm = MovingMeshModel::new(&layout, flux(grid.dx)).unwrap();
     let x0 = mm.initial_nodes().to_vec();

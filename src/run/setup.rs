@@ -212,6 +212,7 @@ fn moving_mesh(
         mirror,
         liquid_fraction: d.mesh_liquid_fraction,
         match_ratio: d.mesh_match,
+        relax_stretch: d.mesh_relax_stretch as u32,
         relax: d.mesh_relax,
         alpha: scene.physics.alpha,
     };

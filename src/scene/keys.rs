@@ -262,6 +262,9 @@ pub const KEYS: &[Key] = &[
     key!("domain", "mesh_match", Some("1.0"), Range::Positive,
         "Moving mesh: first film cell over last liquid cell at the start.",
         |s| Value::Num(s.domain.mesh_match)),
+    key!("domain", "mesh_relax_stretch", Some("0"), Range::IntIn(0, 8),
+        "Moving mesh: a relaxing node whose cells have stretched to s times their initial mean width relaxes s^p times slower (p this key; 0: never slowed). The fastest mesh modes relax at a rate ~ n^2 / mesh_relax, whose round-off outgrows Newton's tolerance (~ 1/N) late in a fine run: figure 2 at N = 8000 takes 14 107 steps (5 534 Newton failures) at p = 0 and 8 523 (1 663) at p = 4 with the same results; N = 2000 takes 2 887 and 2 878 (BENCHMARKS.md, \"Why the steps triple from N = 4000 to 8000\").",
+        |s| Value::Int(s.domain.mesh_relax_stretch)),
     key!("regularisation", "film", Some("1e-5"), Range::NonNegative,
         "Thin viscous film coating the whole bed in addition to the deposit, keeping gradients finite at its edge.",
         |s| Value::Num(s.regularisation.film)),
@@ -523,6 +526,7 @@ impl Default for Domain {
             mesh_relax: key_default("domain.mesh_relax"),
             mesh_liquid_fraction: key_default("domain.mesh_liquid_fraction"),
             mesh_match: key_default("domain.mesh_match"),
+            mesh_relax_stretch: key_default("domain.mesh_relax_stretch"),
         }
     }
 }

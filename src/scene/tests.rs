@@ -77,6 +77,7 @@ fn to_toml_round_trips() {
         mesh_relax: 2e-3,
         mesh_liquid_fraction: 0.5,
         mesh_match: 1.5,
+        mesh_relax_stretch: 0,
     };
     s.solver.method = Method::Rk4;
     s.output.file = Some(PathBuf::from("out/run.h5"));

@@ -130,6 +130,8 @@ pub struct Domain {
     pub mesh_liquid_fraction: f64,
     /// First film cell over last liquid cell of the initial moving mesh.
     pub mesh_match: f64,
+    /// Power of a relaxing node's stretch that slows it (0: never slowed).
+    pub mesh_relax_stretch: usize,
 }
 
 /// `domain.mirror`: `"auto"` (default: the half-domain whenever deposit and grid are symmetric
@@ -328,6 +330,7 @@ struct DomainToml {
     mesh_relax: Option<Num>,
     mesh_liquid_fraction: Option<Num>,
     mesh_match: Option<Num>,
+    mesh_relax_stretch: Option<usize>,
 }
 
 impl Domain {
@@ -369,6 +372,7 @@ impl From<DomainToml> for Domain {
                 .mesh_liquid_fraction
                 .map_or(default.mesh_liquid_fraction, |n| n.0),
             mesh_match: raw.mesh_match.map_or(default.mesh_match, |n| n.0),
+            mesh_relax_stretch: raw.mesh_relax_stretch.unwrap_or(default.mesh_relax_stretch),
         }
     }
 }

@@ -29,6 +29,8 @@ pub struct MovingMeshSettings {
     pub relax: f64,
     /// The viscosity ratio, which sets how fast a front moves.
     pub alpha: f64,
+    /// Power of a relaxing node's stretch that slows it (0: never).
+    pub relax_stretch: u32,
 }
 
 /// The moving-mesh discretisation: the model, its initial state and the uniform grid its
@@ -85,6 +87,7 @@ impl MovingMesh {
             // time that still follows it scales as α^(−2/3) (ARCHITECTURE.md, "Design notes")
             relax_time: settings.relax * settings.alpha.max(1.0).powf(-2.0 / 3.0),
             guard,
+            relax_stretch: settings.relax_stretch,
         };
         let model = MovingMeshModel::new(&layout, flux)?;
         let x = model.initial_nodes();

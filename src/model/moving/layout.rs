@@ -34,6 +34,9 @@ pub struct MeshLayout {
     pub relax_time: f64,
     /// A knot comes to rest this far from a wall or from the deposit centre.
     pub guard: f64,
+    /// A relaxing node whose cells have stretched `s` times (their mean width over its
+    /// initial value) relaxes `s^relax_stretch` times slower; 0: never slowed.
+    pub relax_stretch: u32,
 }
 
 /// `n` nodes beyond `from` in `direction` (±1), the first cell `d0` wide, each next `r` times

@@ -75,6 +75,11 @@ pub struct MovingMeshModel {
     weight: Vec<f64>,
     /// Initial node positions.
     nodes0: Vec<f64>,
+    /// Per node: the inverse of its initial mean cell width `½(x_{i+1} − x_{i−1})`.
+    inv_width0: Vec<f64>,
+    /// A relaxing node stretched `s` times relaxes `s^stretch_power` times slower
+    /// ([`MovingMeshModel::relax_velocity`]).
+    stretch_power: u32,
     pattern: JacobianPattern,
     /// Per node `1..N−1` (index `i − 1`) and window slot: the value position of the node's
     /// first row in that column; its five rows `3i − 3 … 3i + 1` follow it contiguously.
@@ -127,7 +132,14 @@ impl MovingMeshModel {
             }
             positions.push(pos);
         }
+        let mut inv_width0 = vec![0.0; n + 1];
+        for i in 1..n {
+            inv_width0[i] = 2.0 / (nodes0[i + 1] - nodes0[i - 1]);
+        }
+        let stretch_power = layout.relax_stretch;
         Ok(MovingMeshModel {
+            inv_width0,
+            stretch_power,
             flux,
             a: layout.a,
             b: layout.b,
@@ -323,8 +335,9 @@ impl MovingMeshModel {
             }
             NodeKind::Relax { rate } => {
                 let (wl, wr) = (self.weight[i - 1], self.weight[i]);
-                ((mid[2] - mid[1]).scale(wr) - (mid[1] - mid[0]).scale(wl))
-                    .scale(2.0 * rate / (wl + wr))
+                let v = ((mid[2] - mid[1]).scale(wr) - (mid[1] - mid[0]).scale(wl))
+                    .scale(2.0 * rate / (wl + wr));
+                self.relax_velocity(i, v, mid)
             }
         };
         // a node exactly at rest (an equidistributed zone: V = 0 to the last bit) takes the
@@ -359,6 +372,37 @@ impl GenericRhs for MovingMeshModel {
             fu_left = fu;
             fl_left = fl;
         }
+    }
+}
+
+impl MovingMeshModel {
+    /// A relaxing node's velocity `v` slowed by its stretch: `v / s^p` while its two cells'
+    /// mean width is `s > 1` times its initial one, `v` otherwise (the equidistributed
+    /// positions are the same; only the approach to them is slower).
+    ///
+    /// Why: a zone's fastest mode relaxes at ~4 n_z² / (π² τ), 4e7 per unit time at
+    /// N = 8000, so a step of length `h` carries round-off of order `h` times that times
+    /// ε |x| into a node, while Newton's tolerance shrinks like 1/N with the switch scale:
+    /// the ratio grows like h N³, and late in a fine run Newton fails step after step
+    /// (figure 2 at N = 8000: 5 457 of 5 534 Newton failures and 9 331 of 14 107 steps after
+    /// t = 1e3; with p = 4, 8 523 steps and the same results). Late in a run the liquid zone has stretched
+    /// with its front (7× at t = 1e5) and its front has slowed (its time scale ~ t), so a
+    /// slower relaxation there costs no accuracy; a squeezed zone (the film ahead of a front)
+    /// keeps its rate.
+    #[inline(always)]
+    fn relax_velocity<R: Real>(&self, i: usize, v: R, mid: &[R; 3]) -> R {
+        if self.stretch_power == 0 {
+            return v;
+        }
+        let stretch = (mid[2] - mid[0]).scale(0.5 * self.inv_width0[i]);
+        if stretch.re() <= 1.0 {
+            return v;
+        }
+        let mut f = stretch;
+        for _ in 1..self.stretch_power {
+            f = f * stretch;
+        }
+        v * f.recip()
     }
 }
 

@@ -16,6 +16,7 @@ fn model(mirror: bool) -> MovingMeshModel {
         match_ratio: 0.5,
         relax_time: 1e-2,
         guard: 0.2,
+        relax_stretch: 0,
     };
     let flux = FluxParams {
         yield_fn: YieldFunction {
@@ -67,14 +68,16 @@ fn both_layers_are_conserved_exactly() {
 
 /// The assembled Jacobian (face states differentiated by hand, the rest on narrow duals)
 /// is the exact derivative of the right-hand side: the generic right-hand side on duals
-/// seeded with every unknown, for the limiters with a reconstruction, mirrored and whole.
+/// seeded with every unknown, for the limiters with a reconstruction, mirrored and whole,
+/// with relaxing nodes slowed by their stretch and not (the perturbed mesh stretches some).
 #[test]
 fn jacobian_is_the_exact_derivative_of_the_rhs() {
     const K: usize = 120;
-    for mirror in [true, false] {
+    for (mirror, stretch_power) in [(true, 0), (false, 0), (true, 4), (false, 4)] {
         for limiter in [Limiter::Minmod, Limiter::VanAlbada] {
             let mut m = model(mirror);
             m.flux.limiter = limiter;
+            m.stretch_power = stretch_power;
             let y = state(&m);
             assert_eq!(y.len(), K);
             let yd: Vec<Dual<K>> = y
@@ -96,7 +99,7 @@ fn jacobian_is_the_exact_derivative_of_the_rhs() {
                 for (row, (a, r)) in analytic.iter().zip(&f).enumerate() {
                     assert!(
                         (a - r.d[col]).abs() <= 1e-13 * scale,
-                        "mirror {mirror}, {limiter:?}, ({row}, {col}): {a:e} vs {:e}",
+                        "mirror {mirror}, stretch {stretch_power}, {limiter:?}, ({row}, {col}): {a:e} vs {:e}",
                         r.d[col]
                     );
                 }
@@ -133,6 +136,7 @@ fn jacobian_is_right_where_nodes_are_exactly_at_rest() {
         match_ratio: 0.5,
         relax_time: 1e-2,
         guard: 0.2,
+        relax_stretch: 0,
     };
     let m = MovingMeshModel::new(&layout, base.flux).unwrap();
     let x0 = m.initial_nodes().to_vec();
