@@ -38,7 +38,7 @@ impl Scene {
         let n = self.cells();
         let symmetric = self.domain.symmetric && self.domain.geometry == Geometry::Planar;
         let step = if symmetric { 8 } else { 4 };
-        if n % step != 0 || n / 4 < MIN_CELLS {
+        if !n.is_multiple_of(step) || n / 4 < MIN_CELLS {
             return Err(invalid(
                 "output.error_estimate",
                 true,
