@@ -372,7 +372,11 @@ fn density_ratio_states() {
                             }
                         })
                         .collect();
+                    let dd = jacobian_dd_error(&m, &y);
                     let (err, skipped) = check(&m, &y);
+                    eprintln!(
+                        "random r = {r} radial = {radial} {speed:?} mu_s = {mu_s}: double-double {dd:.2e}, f64 {err:.2e}"
+                    );
                     assert!(
                         err <= 1e-6,
                         "r={r} radial={radial} {speed:?} mu_s={mu_s}: rel error {err:e}"
@@ -386,6 +390,10 @@ fn density_ratio_states() {
                     y.extend(pond_in_levees(xi, 0.25));
                 }
                 untie(&mut y, 31);
+                let dd = jacobian_dd_error(&m, &y);
+                eprintln!(
+                    "levee state r = {r} radial = {radial} {speed:?}: double-double {dd:.2e}"
+                );
                 check_double_double(&m, &y);
                 check_pattern(&m, &y);
             }

@@ -20,8 +20,9 @@ pub struct Args {
     no_extreme: bool,
     /// Run only this case (repeatable): huppert, huppert_axisym, stage1, conservation,
     /// conservation_axisym, jacobian, bdf_vs_rk4, grid, regularisation, converged_alpha
-    /// (with --full only), extreme. The report still includes every case whose results an
-    /// earlier run kept in DIR/results/.
+    /// (with --full only), density_flux, density_one, density_conservation, huppert_density,
+    /// grid_density_light, grid_density_heavy, extreme. The report still includes every case
+    /// whose results an earlier run kept in DIR/results/.
     #[arg(long = "only", value_name = "CASE")]
     only: Vec<String>,
     /// Skip the cases whose results are already kept in DIR/results/ (resume a stopped
