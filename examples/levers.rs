@@ -3,7 +3,7 @@
 //!
 //! `cargo run --release --example levers -- [SECTION.KEY=VALUE ...]` (scene overrides of the
 //! built-in scene, e.g. `domain.dx=0.02 'output.times=[]'`). Set `LIMITER=van_albada|none` to
-//! change the reconstruction.
+//! replace the scene's generalised minmod (`regularisation.limiter_theta`).
 
 use levee::model::physics::flux::Limiter;
 use levee::run::Setup;
@@ -26,7 +26,7 @@ fn main() {
     setup.discretisation.flux_mut().limiter = match std::env::var("LIMITER").as_deref() {
         Ok("van_albada") => Limiter::VanAlbada,
         Ok("none") => Limiter::None,
-        _ => Limiter::Minmod,
+        _ => setup.discretisation.flux_mut().limiter,
     };
     let y0 = setup.y0();
     let base = BdfSettings {

@@ -4,7 +4,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use levee::model::grid::Grid;
-use levee::model::physics::flux::{FluxParams, LocalSpeed};
+use levee::model::physics::flux::{FluxParams, Limiter, LocalSpeed};
 use levee::model::physics::rheology::YieldFunction;
 use levee::model::UniformModel;
 use levee::validation::jacobian::{jacobian_dd_error, jacobian_fd_error};
@@ -13,6 +13,9 @@ use rand::{Rng, SeedableRng};
 
 /// Both local speeds of the KT flux: every check runs on each.
 const SPEEDS: [LocalSpeed; 2] = [LocalSpeed::PerLayer, LocalSpeed::Spectral];
+
+/// The scenes' default limiter (`regularisation.limiter_theta = 1.5`).
+const DEFAULT_LIMITER: Limiter = Limiter::Minmod { theta: 1.5 };
 
 fn model(cells: usize, half_width: f64, mu_s: f64, alpha: f64, speed: LocalSpeed) -> UniformModel {
     model_delta(cells, half_width, mu_s, alpha, 1e-9, speed)
@@ -32,7 +35,7 @@ fn model_delta(
             yield_fn: YieldFunction { mu_s, delta },
             alpha,
             dx: 2.0 * half_width / cells as f64,
-            limiter: Default::default(),
+            limiter: DEFAULT_LIMITER,
             local_speed,
             density_ratio: 1.0,
         },
@@ -168,6 +171,12 @@ fn physical_levee_state_with(speed: LocalSpeed) {
     // a sharp yield transition (δ = 1e-12, slope width 1e-6) that f64 differences cannot
     // resolve at slopes μ_s ± 1e-5: double-double ones can
     check_double_double(&model_delta(80, 4.0, mu_s, 1.0, 1e-12, speed), &y);
+    // at θ = 1.5 the f64 ladder misses one film column by 8.8e-12 (its entries are 3.5e-6,
+    // the matrix's O(1e2)): below f64 differences' reach, so double-double ones judge θ = 1.5
+    // here and the f64 ladder every column at θ = 1
+    check_double_double(&m, &y);
+    let mut m = m;
+    m.flux.limiter = Limiter::Minmod { theta: 1.0 };
     let (err, skipped) = check(&m, &y);
     assert!(
         err <= 1e-6,
@@ -249,7 +258,7 @@ fn radial_model(cells: usize, radius: f64, mu_s: f64, alpha: f64, delta: f64) ->
             yield_fn: YieldFunction { mu_s, delta },
             alpha,
             dx: radius / cells as f64,
-            limiter: Default::default(),
+            limiter: DEFAULT_LIMITER,
             local_speed: LocalSpeed::PerLayer,
             density_ratio: 1.0,
         },
@@ -342,7 +351,7 @@ fn density_model(
             yield_fn: YieldFunction { mu_s, delta: 1e-9 },
             alpha: 1.0,
             dx,
-            limiter: Default::default(),
+            limiter: DEFAULT_LIMITER,
             local_speed: speed,
             density_ratio: r,
         },

@@ -24,7 +24,7 @@ fn flux(dx: f64) -> FluxParams {
         },
         alpha: 1.0,
         dx,
-        limiter: Limiter::Minmod,
+        limiter: Limiter::Minmod { theta: 1.0 },
         local_speed: Default::default(),
         density_ratio: 1.0,
     }

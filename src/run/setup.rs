@@ -5,7 +5,7 @@ use crate::analysis::diagnostics::{DiagnosticParams, Diagnostics};
 use crate::model::grid::{Geometry, Grid};
 use crate::model::initial::InitialDeposit;
 use crate::model::initial::{initial_state, InitialState};
-use crate::model::physics::flux::FluxParams;
+use crate::model::physics::flux::{FluxParams, Limiter};
 use crate::model::physics::rheology::YieldFunction;
 use crate::model::{Discretisation, MovingMesh, MovingMeshSettings, UniformModel};
 use crate::output::OutputError;
@@ -89,7 +89,9 @@ impl Setup {
             },
             alpha: scene.physics.alpha,
             dx: grid.dx,
-            limiter: Default::default(),
+            limiter: Limiter::Minmod {
+                theta: scene.regularisation.limiter_theta,
+            },
             local_speed: scene.regularisation.local_speed,
             density_ratio: scene.physics.density_ratio,
         };

@@ -277,6 +277,9 @@ pub const KEYS: &[Key] = &[
     key!("regularisation", "local_speed", Some("\"per-layer\""), Range::OneOf(&["per-layer", "spectral"]),
         "Local speed of the Kurganov-Tadmor numerical viscosity at each face: \"per-layer\" (the diagonal of the flux Jacobian, one speed per layer) or \"spectral\" (its spectral radius, one speed for both layers).",
         |_| Value::Other),
+    key!("regularisation", "limiter_theta", Some("1.5"), Range::Closed(1.0, 2.0),
+        "theta of the Kurganov-Tadmor generalised minmod limiter, minmod(theta a, (a + b)/2, theta b) of the one-sided slopes a, b: 1 is the classic minmod (the most dissipative), 2 the least; 1.5 halves the trapped fraction's error at the same cost (docs/results.md, \"The limiter\").",
+        |s| Value::Num(s.regularisation.limiter_theta)),
     key!("solver", "method", Some("\"bdf\""), Range::OneOf(&["bdf", "rk4"]),
         "\"bdf\" (adaptive implicit BDF) or \"rk4\" (fixed-step explicit Runge-Kutta, as in the paper).",
         |_| Value::Other),
@@ -547,6 +550,7 @@ impl Default for Regularisation {
             film: key_default("regularisation.film"),
             delta: key_default("regularisation.delta"),
             local_speed: key_default("regularisation.local_speed"),
+            limiter_theta: key_default("regularisation.limiter_theta"),
         }
     }
 }

@@ -211,6 +211,10 @@ pub struct Regularisation {
     /// Local speed of the Kurganov–Tadmor numerical viscosity at each face: per layer (the
     /// diagonal of the flux Jacobian) or its spectral radius (one speed for both layers).
     pub local_speed: LocalSpeed,
+    /// θ of the generalised minmod limiter (1 ≤ θ ≤ 2): how far a smooth extremum such as a
+    /// levee crest is clipped (1 the most).
+    #[serde(deserialize_with = "de_f64")]
+    pub limiter_theta: f64,
 }
 
 /// Time-integration method.

@@ -12,7 +12,7 @@
 //!
 //! [`FaceStates::nonuniform`]: crate::model::physics::flux::FaceStates::nonuniform
 
-use crate::model::physics::flux::{limit, Limiter};
+use crate::model::physics::flux::{limit, within, Limiter};
 use crate::model::physics::real::Dual;
 
 /// Local unknowns of one layer's states: its contents `q_0 … q_3` of cells `i−2 … i+1`, then
@@ -110,10 +110,18 @@ impl WindowGeometry {
         dm[node(1)] -= 0.5 * sigma[0];
         dp[node(3)] -= 0.5 * sigma[1];
         dp[node(2)] += 0.5 * sigma[1];
+        let (mut m, mut p) = (w[1] + sigma[0] * h1, w[2] - sigma[1] * h2);
+        // a state past the value across the node is cut back to it (`flux::within`)
+        if within(m, w[1], w[2]) != m {
+            (m, dm) = (w[2], dw[2]);
+        }
+        if within(p, w[2], w[1]) != p {
+            (p, dp) = (w[1], dw[1]);
+        }
         LayerFace {
-            m: w[1] + sigma[0] * h1,
+            m,
             dm,
-            p: w[2] - sigma[1] * h2,
+            p,
             dp,
             w1: w[1],
             w2: w[2],
@@ -173,7 +181,13 @@ mod tests {
             [[0.3, 0.2, 0.62, 0.61], [0.7, 0.99, 1.2, 1.6]],
             [[1e-5, 1e-5, 1.2e-5, 0.4], [0.5, 0.49, 0.51, 0.5]],
         ];
-        for limiter in [Limiter::Minmod, Limiter::VanAlbada, Limiter::None] {
+        for limiter in [
+            Limiter::Minmod { theta: 1.0 },
+            Limiter::Minmod { theta: 1.5 },
+            Limiter::Minmod { theta: 2.0 },
+            Limiter::VanAlbada,
+            Limiter::None,
+        ] {
             for q in cases {
                 // duals seeded with layer u's contents 0–3, layer l's 4–7, the nodes 8–12
                 let qd: [[Dual<13>; 4]; 2] =

@@ -25,7 +25,7 @@ fn model(mirror: bool) -> MovingMeshModel {
         },
         alpha: 1.0,
         dx: 0.1,
-        limiter: Limiter::Minmod,
+        limiter: Limiter::Minmod { theta: 1.0 },
         local_speed: Default::default(),
         density_ratio: 1.0,
     };
@@ -75,7 +75,7 @@ fn both_layers_are_conserved_exactly() {
 fn jacobian_is_the_exact_derivative_of_the_rhs() {
     const K: usize = 120;
     for (mirror, stretch_power) in [(true, 0), (false, 0), (true, 4), (false, 4)] {
-        for limiter in [Limiter::Minmod, Limiter::VanAlbada] {
+        for limiter in [Limiter::Minmod { theta: 1.5 }, Limiter::VanAlbada] {
             let mut m = model(mirror);
             m.flux.limiter = limiter;
             m.stretch_power = stretch_power;

@@ -36,11 +36,12 @@ use super::rheology::{Powers, YieldFunction};
 use serde::{Deserialize, Serialize};
 
 /// Slope limiter of the face reconstruction.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Limiter {
-    /// minmod (Kurganov & Tadmor 2000; Appendix A of the paper). Default.
-    #[default]
-    Minmod,
+    /// Kurganov & Tadmor's (2000) generalised minmod, `minmod(θa, (a + b)/2, θb)` with
+    /// `1 ≤ θ ≤ 2` (`regularisation.limiter_theta`): θ = 1 is the classic minmod, larger θ
+    /// clips smooth extrema (the levee crests) less.
+    Minmod { theta: f64 },
     /// van Albada: `ab(a + b)/(a² + b² + ε²)` where `ab > 0`, else 0 — continuous slope
     /// selection (no switch between `a` and `b`), so fewer kinks in time for the integrator.
     VanAlbada,
@@ -135,7 +136,11 @@ fn minmod<R: Real>(a: R, b: R) -> R {
 #[inline]
 pub(crate) fn limit<R: Real>(kind: Limiter, a: R, b: R) -> R {
     match kind {
-        Limiter::Minmod => minmod(a, b),
+        // θ = 1: minmod(a, (a + b)/2, b) = minmod(a, b), exactly
+        Limiter::Minmod { theta: 1.0 } => minmod(a, b),
+        Limiter::Minmod { theta } => {
+            minmod(minmod(a.scale(theta), (a + b).scale(0.5)), b.scale(theta))
+        }
         Limiter::VanAlbada => {
             if a.re() * b.re() <= 0.0 {
                 R::cst(0.0)
@@ -145,6 +150,18 @@ pub(crate) fn limit<R: Real>(kind: Limiter, a: R, b: R) -> R {
             }
         }
         Limiter::None => R::cst(0.0),
+    }
+}
+
+/// The face state `state` reconstructed from the cell value `own`, cut back to `other`, the
+/// value across the face, if it passes it. The limited slope has the sign of
+/// `other − own` (or is zero), so the state can pass only `other`, never `own`.
+#[inline]
+pub(crate) fn within<R: Real>(state: R, own: R, other: R) -> R {
+    if (state.re() - other.re()) * (other.re() - own.re()) > 0.0 {
+        other
+    } else {
+        state
     }
 }
 
@@ -182,8 +199,10 @@ impl<R: Real> FaceStates<R> {
     }
 
     /// States on a non-uniform mesh: the same stencil `w`, cell centres `xc` and widths `dx`
-    /// of cells `j−1 … j+2`. Divided differences are limited and extrapolated by half a cell,
-    /// so each state still lies between the neighbouring cell values.
+    /// of cells `j−1 … j+2`. Divided differences are limited and extrapolated by half a cell;
+    /// a state that would pass the cell value across the face is cut back to it
+    /// ([`within`]), so each state lies between the neighbouring cell values for every θ and
+    /// every ratio of neighbouring widths (θ > 1 + `dx_{j±1}/dx_j` would otherwise pass them).
     #[inline]
     pub fn nonuniform(limiter: Limiter, w: &[R; STENCIL], xc: &[R; 4], dx: &[R; 4]) -> Self {
         let inv = [
@@ -198,10 +217,10 @@ impl<R: Real> FaceStates<R> {
         };
         let (h1, h2) = (dx[1].scale(0.5), dx[2].scale(0.5));
         FaceStates {
-            um: w[2] + slope(1, 0) * h1,
-            lm: w[3] + slope(1, 1) * h1,
-            up: w[4] - slope(2, 0) * h2,
-            lp: w[5] - slope(2, 1) * h2,
+            um: within(w[2] + slope(1, 0) * h1, w[2], w[4]),
+            lm: within(w[3] + slope(1, 1) * h1, w[3], w[5]),
+            up: within(w[4] - slope(2, 0) * h2, w[4], w[2]),
+            lp: within(w[5] - slope(2, 1) * h2, w[5], w[3]),
             s: ((w[4] + w[5]) - (w[2] + w[3])) * inv[1],
             sl: (w[5] - w[3]) * inv[1],
         }
@@ -370,7 +389,7 @@ mod tests {
             yield_fn: YieldFunction { mu_s, delta: 1e-9 },
             alpha: 1.0,
             dx: 0.01,
-            limiter: Limiter::Minmod,
+            limiter: Limiter::Minmod { theta: 1.0 },
             local_speed: LocalSpeed::PerLayer,
             density_ratio: 1.0,
         }
@@ -497,7 +516,7 @@ mod derivative_tests {
                     },
                     alpha: 1.0,
                     dx: 1.0 / 6.0,
-                    limiter: Limiter::Minmod,
+                    limiter: Limiter::Minmod { theta: 1.0 },
                     local_speed,
                     density_ratio,
                 });
@@ -518,7 +537,7 @@ mod derivative_tests {
             },
             alpha: 1.0,
             dx: 1.0 / 6.0,
-            limiter: Limiter::Minmod,
+            limiter: Limiter::Minmod { theta: 1.0 },
             local_speed: LocalSpeed::PerLayer,
             density_ratio: 1.0,
         };
