@@ -33,8 +33,8 @@ fn default_toml_equals_default() {
     assert_eq!(parsed, Scene::default());
     assert_eq!(Scene::default_scene(), Scene::default());
     Scene::default().validate().expect("default scene is valid");
-    assert_eq!(Scene::default().cells(), 2000);
-    assert!((Scene::default().dx() - 0.01).abs() < 1e-15);
+    assert_eq!(Scene::default().cells(), 1900);
+    assert!((Scene::default().dx() - 20.0 / 1900.0).abs() < 1e-15);
     assert_eq!(Scene::default().output_file(), PathBuf::from("figure2.h5"));
 }
 
