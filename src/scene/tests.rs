@@ -33,8 +33,14 @@ fn default_toml_equals_default() {
     assert_eq!(parsed, Scene::default());
     assert_eq!(Scene::default_scene(), Scene::default());
     Scene::default().validate().expect("default scene is valid");
-    assert_eq!(Scene::default().cells(), 1900);
-    assert!((Scene::default().dx() - 20.0 / 1900.0).abs() < 1e-15);
+    assert_eq!(Scene::default().cells(), 1904);
+    assert!((Scene::default().dx() - 20.0 / 1904.0).abs() < 1e-15);
+    // the default can estimate its own error (N divisible by 8 on a symmetric scene)
+    let mut with_estimate = Scene::default();
+    with_estimate.output.error_estimate = true;
+    with_estimate
+        .validate()
+        .expect("the default scene takes output.error_estimate");
     assert_eq!(Scene::default().output_file(), PathBuf::from("figure2.h5"));
 }
 
@@ -53,6 +59,8 @@ fn paper_scene_parses() {
     };
     expected.domain.dx = Some(0.004);
     expected.domain.mesh = MeshKind::Uniform;
+    // the paper's classic minmod
+    expected.regularisation.limiter_theta = 1.0;
     assert_eq!(s, expected);
     assert_eq!(s.cells(), 5000);
 }

@@ -43,7 +43,9 @@ impl Scene {
                 "output.error_estimate",
                 true,
                 format!(
-                    "needs domain.cells (here {n}) divisible by {step}{} and N / 4 >=                      {MIN_CELLS}: the error estimate also runs the scene on N / 2 and N / 4                      cells",
+                    "needs domain.cells (here {n}) divisible by {step}{} and N / 4 >= \
+                     {MIN_CELLS}: the error estimate also runs the scene on N / 2 and N / 4 \
+                     cells",
                     if symmetric {
                         " (N / 4 even: domain.symmetric = true)"
                     } else {
