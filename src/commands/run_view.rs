@@ -23,7 +23,7 @@ pub(super) fn series<'a>(run: &'a RunFile, name: &str) -> Option<&'a [f64]> {
 
 /// Deposit volume of a run: `mass_u(0) - film * width` (the `x_f` diagnostic gives it too).
 pub(super) fn initial_volume(run: &RunFile, grid: &Grid) -> f64 {
-    let scene = Scene::from_toml_str(&run.scene_toml, &[]).unwrap_or_default();
+    let scene = Scene::from_stored(&run.scene_toml, &[]).unwrap_or_default();
     let film_volume = grid.integrate(&vec![scene.regularisation.film; grid.cells()]);
     series(run, "mass_u")
         .and_then(|v| v.first().copied())
@@ -62,7 +62,7 @@ impl RunView {
                 file.display()
             ));
         }
-        let scene = Scene::from_toml_str(&run.scene_toml, &[])
+        let scene = Scene::from_stored(&run.scene_toml, &[])
             .map_err(|e| format!("{}: stored scene: {e}", file.display()))?;
         let grid = Grid::of(scene.domain.geometry, scene.domain.half_width, run.x.len());
         let volume = initial_volume(&run, &grid);

@@ -190,7 +190,7 @@ pub fn load(path: &Path, t_end: Option<f64>) -> Result<(Scene, ResumePoint), Run
         )));
     }
     let parse = |overrides: &[String]| {
-        Scene::from_toml_str(&run.scene_toml, overrides).map_err(|e| {
+        Scene::from_stored(&run.scene_toml, overrides).map_err(|e| {
             RunError::Input(format!(
                 "{}: the scene stored in the file{} is not valid: {e}",
                 path.display(),

@@ -334,7 +334,7 @@ pub fn pending(path: &Path) -> Result<Option<Scene>, RunError> {
     if run.status != "complete" {
         return Ok(None);
     }
-    let Ok(scene) = Scene::from_toml_str(&run.scene_toml, &[]) else {
+    let Ok(scene) = Scene::from_stored(&run.scene_toml, &[]) else {
         return Ok(None);
     };
     let (_, group) = read_extrapolated(path).map_err(input)?;

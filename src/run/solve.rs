@@ -289,7 +289,7 @@ pub fn continue_owned(
 ) -> Result<Continued, RunError> {
     let path = lock.target().to_path_buf();
     let same_scene = |run: &RunFile| {
-        Scene::from_toml_str(&run.scene_toml, &[]).is_ok_and(|stored| stored == *scene)
+        Scene::from_stored(&run.scene_toml, &[]).is_ok_and(|stored| stored == *scene)
     };
     if let Ok(run) = RunFile::open(&path) {
         if same_scene(&run) {

@@ -252,6 +252,24 @@ impl Scene {
         Ok(scene)
     }
 
+    /// The scene stored in a run file (its `scene` attribute), with `overrides`. A file
+    /// written before `regularisation.limiter_theta` existed ran the classic minmod, so a
+    /// stored scene without the key reads as θ = 1, not as today's default.
+    pub fn from_stored(text: &str, overrides: &[String]) -> Result<Scene, SceneError> {
+        let mut table: toml::Table = match toml::from_str(text) {
+            Ok(table) => table,
+            Err(_) => return Scene::from_toml_str(text, overrides),
+        };
+        if let Some(toml::Value::Table(reg)) = table.get_mut("regularisation") {
+            reg.entry("limiter_theta")
+                .or_insert(toml::Value::Float(1.0));
+        }
+        match toml::to_string(&table) {
+            Ok(text) => Scene::from_toml_str(&text, overrides),
+            Err(_) => Scene::from_toml_str(text, overrides),
+        }
+    }
+
     /// The scene of a command's `[SCENE] [--set SECTION.KEY=VALUE]...`: the file, or the
     /// built-in default scene (`levee scene`) without one, with the overrides applied.
     pub fn load(path: Option<&Path>, overrides: &[String]) -> Result<Scene, SceneError> {

@@ -535,3 +535,20 @@ fn auto_newton_is_full_on_the_moving_mesh_only() {
         NewtonKind::Modified
     );
 }
+
+#[test]
+fn stored_scene_without_the_limiter_key_is_the_classic_minmod() {
+    let old = Scene::default()
+        .to_toml()
+        .replace("limiter_theta = 1.5\n", "");
+    assert!(!old.contains("limiter_theta"));
+    assert_eq!(
+        Scene::from_stored(&old, &[])
+            .unwrap()
+            .regularisation
+            .limiter_theta,
+        1.0
+    );
+    let now = Scene::default().to_toml();
+    assert_eq!(Scene::from_stored(&now, &[]).unwrap(), Scene::default());
+}

@@ -129,7 +129,7 @@ pub fn is_done(path: &Path, scene: &Scene) -> bool {
     match RunFile::open(path) {
         Ok(run) => {
             run.status == "complete"
-                && Scene::from_toml_str(&run.scene_toml, &[]).is_ok_and(|s| s == *scene)
+                && Scene::from_stored(&run.scene_toml, &[]).is_ok_and(|s| s == *scene)
         }
         Err(_) => false,
     }
@@ -339,7 +339,7 @@ fn wait_for_member(
     };
     let outcome = RunFile::open(path)
         .ok()
-        .filter(|run| Scene::from_toml_str(&run.scene_toml, &[]).is_ok_and(|s| s == m.scene));
+        .filter(|run| Scene::from_stored(&run.scene_toml, &[]).is_ok_and(|s| s == m.scene));
     match outcome {
         Some(run) if run.status == "complete" => {
             if !quiet {

@@ -31,7 +31,7 @@ pub struct SummaryRow {
 /// Read a member's summary row from its run file.
 pub fn summary_row(path: &Path) -> Result<SummaryRow, String> {
     let run = RunFile::open(path).map_err(|e| e.to_string())?;
-    let scene = Scene::from_toml_str(&run.scene_toml, &[])
+    let scene = Scene::from_stored(&run.scene_toml, &[])
         .map_err(|e| format!("{}: stored scene: {e}", path.display()))?;
     let col = |name: &str| {
         run.diagnostics
