@@ -245,54 +245,31 @@ pub fn face_flux<R: Real>(p: &FluxParams, w: &[R; STENCIL]) -> (R, R) {
 #[inline]
 pub fn kt_flux<R: Real>(p: &FluxParams, st: &FaceStates<R>) -> (R, R) {
     let [q_u, q_l] = if p.two_densities() {
-        R::apply(&KtKernel2(p), [st.um, st.lm, st.up, st.lp, st.s, st.sl])
+        R::apply(&KtKernel::<6>(p), [st.um, st.lm, st.up, st.lp, st.s, st.sl])
     } else {
-        R::apply(&KtKernel(p), [st.um, st.lm, st.up, st.lp, st.s])
+        R::apply(&KtKernel::<5>(p), [st.um, st.lm, st.up, st.lp, st.s])
     };
     (q_u, q_l)
 }
 
-/// [`kt_flux_of_states`] as a [`Kernel`] of `(w⁻_u, w⁻_l, w⁺_u, w⁺_l, s)`.
-struct KtKernel<'a>(&'a FluxParams);
+/// [`kt_flux_of_states`] as a [`Kernel`] of `(w⁻_u, w⁻_l, w⁺_u, w⁺_l, s)` (`N = 5`, r = 1:
+/// the bed slope is not an input, so the duals stay five wide) or of those and `s_l`
+/// (`N = 6`, r ≠ 1).
+struct KtKernel<'a, const N: usize>(&'a FluxParams);
 
-impl Kernel<5, 2> for KtKernel<'_> {
+impl<const N: usize> Kernel<N, 2> for KtKernel<'_, N> {
     #[inline(always)]
-    fn eval<R: Real>(&self, x: [R; 5]) -> [R; 2] {
-        let [um, lm, up, lp, s] = x;
-        let sl = R::cst(0.0); // unused at r = 1
-        let (q_u, q_l) = kt_flux_of_states(
-            self.0,
-            &FaceStates {
-                um,
-                lm,
-                up,
-                lp,
-                s,
-                sl,
-            },
-        );
-        [q_u, q_l]
-    }
-}
-
-/// [`kt_flux_of_states`] as a [`Kernel`] of `(w⁻_u, w⁻_l, w⁺_u, w⁺_l, s, s_l)`, for `r ≠ 1`.
-struct KtKernel2<'a>(&'a FluxParams);
-
-impl Kernel<6, 2> for KtKernel2<'_> {
-    #[inline(always)]
-    fn eval<R: Real>(&self, x: [R; 6]) -> [R; 2] {
-        let [um, lm, up, lp, s, sl] = x;
-        let (q_u, q_l) = kt_flux_of_states(
-            self.0,
-            &FaceStates {
-                um,
-                lm,
-                up,
-                lp,
-                s,
-                sl,
-            },
-        );
+    fn eval<R: Real>(&self, x: [R; N]) -> [R; 2] {
+        let st = FaceStates {
+            um: x[0],
+            lm: x[1],
+            up: x[2],
+            lp: x[3],
+            s: x[4],
+            // unused at r = 1
+            sl: x.get(5).copied().unwrap_or(R::cst(0.0)),
+        };
+        let (q_u, q_l) = kt_flux_of_states(self.0, &st);
         [q_u, q_l]
     }
 }
